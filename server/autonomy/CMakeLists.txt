@@ -1,0 +1,10 @@
+# server/autonomy: sees only RobotIO. No MuJoCo headers here.
+add_library(youbot_robot_io INTERFACE)
+target_include_directories(youbot_robot_io INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(youbot_robot_io INTERFACE Eigen3::Eigen)
+
+foreach(module mapping localization exploration planning control perception manipulation missions)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

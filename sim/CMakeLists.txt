@@ -1,0 +1,1 @@
+# sim/: MuJoCo world, youBot model, sensors with noise, scenarios, ground truth.
