@@ -1,0 +1,99 @@
+// Autonomy: the whole on-board stack behind one facade, fed only by RobotIO readings.
+//
+// Each 50 ms tick the server calls Observe() with the sensor frame (localization and
+// mapping update), then Act() for the commands of the active behaviour. Behaviours
+// (explore, and later identify-tables and transfer-objects) are started and cancelled
+// here; the mission runner in server/missions maps them to API missions.
+#ifndef YOUBOT_SERVER_AUTONOMY_AUTONOMY_H_
+#define YOUBOT_SERVER_AUTONOMY_AUTONOMY_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "server/autonomy/io/robot_io.h"
+
+namespace youbot::autonomy {
+
+enum class LocalizationMode { kGpsAlways, kGpsPeriodic, kNone };
+
+// The robot's pose estimate in the map frame: (x, y, yaw) and its 3x3 covariance.
+struct PoseEstimate {
+  double stamp = 0.0;
+  Eigen::Vector3d pose = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  BaseVelocity velocity;  // measured by odometry, base frame
+};
+
+// A copy of the map for publishing, in ROS OccupancyGrid convention.
+struct MapView {
+  uint64_t version = 0;
+  double stamp = 0.0;
+  double resolution = 0.05;                          // m/cell
+  int width = 0;                                     // cells along x
+  int height = 0;                                    // cells along y
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // outer corner of cell (0, 0)
+  std::vector<int8_t> cells;                         // -1 unknown, 0..100 occupied
+  std::vector<Eigen::Vector2d> path;                 // the planned path
+  std::vector<std::pair<Eigen::Vector2d, int>> frontiers;  // centroid, cells
+  bool has_goal = false;
+  Eigen::Vector2d goal = Eigen::Vector2d::Zero();
+};
+
+enum class BehaviorState { kIdle, kRunning, kSucceeded, kFailed, kCanceled };
+
+struct BehaviorStatus {
+  BehaviorState state = BehaviorState::kIdle;
+  std::string phase;
+  std::string error;          // what went wrong and what to do, when kFailed
+  double fraction = 0.0;      // 0..1
+  double known_free_area = 0.0;  // m^2
+  double distance_travelled = 0.0;  // m
+  int frontier_count = 0;
+  double started = 0.0;       // sim time
+};
+
+struct ExploreOptions {
+  double max_duration = 0.0;  // s of sim time, 0 = no limit
+};
+
+class Autonomy {
+ public:
+  explicit Autonomy(LocalizationMode mode);
+  ~Autonomy();
+  Autonomy(const Autonomy&) = delete;
+  Autonomy& operator=(const Autonomy&) = delete;
+
+  // Updates localization and the map from one tick's sensors.
+  void Observe(const SensorFrame& sensors);
+  // Returns the active behaviour's commands for this tick (zero velocity when idle).
+  CommandFrame Act(const SensorFrame& sensors);
+
+  // The current pose estimate.
+  const PoseEstimate& pose() const;
+  // A copy of the map and plan; cheap to call at a few Hz.
+  MapView map() const;
+  // The map's version; it grows whenever the map changes.
+  uint64_t map_version() const;
+
+  // Starts exploring until no reachable frontier is left.
+  void StartExplore(const ExploreOptions& options);
+  // Stops the active behaviour at once; the next Act() commands zero velocity.
+  void Cancel();
+  // The active (or last) behaviour's status.
+  const BehaviorStatus& status() const;
+
+  // Compute time of the last Observe()+Act() pair, ms of wall time.
+  double last_tick_ms() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace youbot::autonomy
+
+#endif  // YOUBOT_SERVER_AUTONOMY_AUTONOMY_H_
