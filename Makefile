@@ -11,7 +11,9 @@ DEB_PACKAGES := \
   nlohmann-json3-dev libboost-dev libgtest-dev libgmock-dev \
   clang libclang-rt-14-dev \
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-tqdm \
-  nodejs npm chromium
+  chromium
+# Node.js and npm come from Debian only where the machine has no node yet.
+NODE_PACKAGES := nodejs npm
 
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
@@ -31,6 +33,7 @@ deps-apt:
 	  echo "installing Debian packages:" $$missing; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing; \
 	else echo "Debian packages: all present"; fi
+	@command -v npm >/dev/null 2>&1 || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(NODE_PACKAGES); }
 
 deps-npm:
 	@for d in web clients/node; do \

@@ -1,0 +1,5 @@
+# youbot_bench: `make bench`. Not a test: it prints figures beside same-run baselines.
+add_executable(youbot_bench bench_main.cc sim_speed_bench.cc)
+target_include_directories(youbot_bench PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(youbot_bench PRIVATE YOUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(youbot_bench PRIVATE youbot_sim)

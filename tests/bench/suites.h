@@ -1,0 +1,19 @@
+// The benchmark suites of `make bench`. Each prints its own table and returns false on failure.
+#ifndef YOUBOT_TESTS_BENCH_SUITES_H_
+#define YOUBOT_TESTS_BENCH_SUITES_H_
+
+#include <string>
+
+namespace youbot::bench {
+
+struct BenchOptions {
+  std::string source_dir;    // the repository root
+  std::string default_house; // sim/scenarios/default_house.json
+  bool quick = false;        // shorter runs, for smoke-testing the bench itself
+};
+
+bool RunSimSpeed(const BenchOptions& options);
+
+}  // namespace youbot::bench
+
+#endif  // YOUBOT_TESTS_BENCH_SUITES_H_
