@@ -3,7 +3,7 @@ add_library(youbot_robot_io INTERFACE)
 target_include_directories(youbot_robot_io INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(youbot_robot_io INTERFACE Eigen3::Eigen)
 
-foreach(module mapping localization exploration planning control perception manipulation missions)
+foreach(module mapping localization slam exploration planning control perception manipulation missions)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
