@@ -8,3 +8,8 @@ foreach(module mapping localization slam exploration planning control perception
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# The facade the server codes against (autonomy.h).
+add_library(youbot_autonomy autonomy.cc)
+target_link_libraries(youbot_autonomy PUBLIC youbot_robot_io
+  PRIVATE youbot_autonomy_localization youbot_autonomy_mapping)

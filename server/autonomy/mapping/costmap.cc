@@ -1,0 +1,156 @@
+#include "server/autonomy/mapping/costmap.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace youbot::autonomy::mapping {
+namespace {
+
+constexpr double kInfinity = 1e20;
+
+// One-dimensional squared distance transform of f[0..n), into d; v and z are scratch
+// of sizes n and n + 1.
+void Transform1d(const double* f, int n, double* d, int* v, double* z) {
+  int k = 0;
+  v[0] = 0;
+  z[0] = -kInfinity;
+  z[1] = kInfinity;
+  for (int q = 1; q < n; ++q) {
+    double s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * q - 2.0 * v[k]);
+    while (s <= z[k]) {
+      --k;
+      s = ((f[q] + q * q) - (f[v[k]] + v[k] * v[k])) / (2.0 * q - 2.0 * v[k]);
+    }
+    ++k;
+    v[k] = q;
+    z[k] = s;
+    z[k + 1] = kInfinity;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[k + 1] < q) ++k;
+    d[q] = (q - v[k]) * static_cast<double>(q - v[k]) + f[v[k]];
+  }
+}
+
+// Transforms the w x h row-major array `grid` in place; scratch sized to max(w, h) (+1).
+void Transform2d(double* grid, int w, int h, std::vector<double>& f, std::vector<double>& d,
+                 std::vector<int>& v, std::vector<double>& z) {
+  const int n = std::max(w, h);
+  f.resize(n);
+  d.resize(n);
+  v.resize(n);
+  z.resize(n + 1);
+  for (int x = 0; x < w; ++x) {
+    for (int y = 0; y < h; ++y) f[y] = grid[y * w + x];
+    Transform1d(f.data(), h, d.data(), v.data(), z.data());
+    for (int y = 0; y < h; ++y) grid[y * w + x] = d[y];
+  }
+  for (int y = 0; y < h; ++y) {
+    double* row = grid + y * w;
+    std::copy_n(row, w, f.data());
+    Transform1d(f.data(), w, row, v.data(), z.data());
+  }
+}
+
+}  // namespace
+
+std::vector<double> SquaredDistanceTransform(const std::vector<uint8_t>& obstacle, int width, int height) {
+  std::vector<double> grid(obstacle.size());
+  for (size_t i = 0; i < obstacle.size(); ++i) grid[i] = obstacle[i] ? 0.0 : kInfinity;
+  std::vector<double> f, d, z;
+  std::vector<int> v;
+  Transform2d(grid.data(), width, height, f, d, v, z);
+  return grid;
+}
+
+InflationCostmap::InflationCostmap(const CostmapOptions& options) : options_(options) {
+  circumscribed_cost_ = CostFor(static_cast<float>(options_.circumscribed_radius));
+  cost_lut_.resize(static_cast<size_t>(options_.inflation_radius * 1000.0) + 2);
+  for (size_t mm = 0; mm < cost_lut_.size(); ++mm) cost_lut_[mm] = CostFor(static_cast<float>(mm * 1e-3));
+}
+
+uint8_t InflationCostmap::CostFor(float distance) const {
+  if (distance <= options_.lethal_radius) return kInscribed;
+  if (distance >= options_.inflation_radius) return kFree;
+  const double cost = (kInscribed - 1) * std::exp(-options_.cost_scaling_factor * (distance - options_.lethal_radius));
+  return static_cast<uint8_t>(std::clamp(std::lround(cost), 1L, static_cast<long>(kInscribed - 1)));
+}
+
+void InflationCostmap::Rebuild(const LogOddsGrid& grid) {
+  geometry_ = grid.geometry();
+  grid_geometry_version_ = grid.geometry_version();
+  distance_.assign(geometry_.size(), static_cast<float>(options_.inflation_radius));
+  cost_.assign(geometry_.size(), kUnknown);
+  const CellBox all{{0, 0}, {geometry_.width - 1, geometry_.height - 1}};
+  RecomputeDistances(grid, all);
+  RecomputeCosts(grid, all);
+  ++version_;
+}
+
+void InflationCostmap::Update(const LogOddsGrid& grid, const CellBox& obstacle_changes, const CellBox& state_changes) {
+  if (grid.geometry_version() != grid_geometry_version_ || !(grid.geometry() == geometry_)) {
+    Rebuild(grid);
+    return;
+  }
+  if (obstacle_changes.empty() && state_changes.empty()) return;
+  const int radius = static_cast<int>(std::ceil(options_.inflation_radius / geometry_.resolution));
+  CellBox cost_box = state_changes;
+  if (!obstacle_changes.empty()) {
+    const CellBox affected = obstacle_changes.Grown(radius).Clipped(geometry_.width, geometry_.height);
+    RecomputeDistances(grid, affected);
+    cost_box.Extend(affected);
+  }
+  RecomputeCosts(grid, cost_box.Clipped(geometry_.width, geometry_.height));
+  ++version_;
+}
+
+void InflationCostmap::RecomputeDistances(const LogOddsGrid& grid, const CellBox& box) {
+  const int radius = static_cast<int>(std::ceil(options_.inflation_radius / geometry_.resolution));
+  const CellBox source = box.Grown(radius).Clipped(geometry_.width, geometry_.height);
+  const int w = source.width();
+  const int h = source.height();
+  column_.resize(static_cast<size_t>(w) * h);
+  for (int y = 0; y < h; ++y) {
+    const int row = geometry_.Index(source.min.x(), source.min.y() + y);
+    for (int x = 0; x < w; ++x) column_[y * w + x] = grid.IsOccupied(row + x) ? 0.0 : kInfinity;
+  }
+  Transform2d(column_.data(), w, h, f_, d_, v_, z_);
+  const float cap = static_cast<float>(options_.inflation_radius);
+  const double resolution = geometry_.resolution;
+  for (int y = box.min.y(); y <= box.max.y(); ++y) {
+    const double* src = column_.data() + (y - source.min.y()) * w - source.min.x();
+    float* dst = distance_.data() + geometry_.Index(0, y);
+    for (int x = box.min.x(); x <= box.max.x(); ++x) {
+      dst[x] = std::min(cap, static_cast<float>(std::sqrt(src[x]) * resolution));
+    }
+  }
+}
+
+void InflationCostmap::RecomputeCosts(const LogOddsGrid& grid, const CellBox& box) {
+  if (box.empty()) return;
+  for (int y = box.min.y(); y <= box.max.y(); ++y) {
+    for (int x = box.min.x(); x <= box.max.x(); ++x) {
+      const int i = geometry_.Index(x, y);
+      if (grid.IsOccupied(i)) {
+        cost_[i] = kLethal;
+      } else if (grid.IsUnknown(i)) {
+        cost_[i] = kUnknown;
+      } else {
+        cost_[i] = cost_lut_[std::min(cost_lut_.size() - 1, static_cast<size_t>(distance_[i] * 1000.0f))];
+      }
+    }
+  }
+}
+
+uint8_t InflationCostmap::CostAt(const Eigen::Vector2d& point) const {
+  const Eigen::Vector2i cell = geometry_.CellAt(point);
+  return geometry_.Contains(cell) ? cost_[geometry_.Index(cell)] : kUnknown;
+}
+
+float InflationCostmap::DistanceAt(const Eigen::Vector2d& point) const {
+  const Eigen::Vector2i cell = geometry_.CellAt(point);
+  return geometry_.Contains(cell) ? distance_[geometry_.Index(cell)] : 0.0f;
+}
+
+}  // namespace youbot::autonomy::mapping

@@ -1,0 +1,97 @@
+// InflationCostmap: planning costs from a LogOddsGrid, as in Nav2's inflation layer.
+//
+// Every cell holds its Euclidean distance to the nearest occupied cell (exact, by the
+// Felzenszwalb-Huttenlocher squared distance transform, capped at inflation_radius) and
+// a cost:
+//   254 kLethal      the cell is occupied
+//   255 kUnknown     the cell was never observed
+//   253 kInscribed   the robot centre here puts the footprint into an obstacle
+//   1..252           252 * exp(-cost_scaling_factor * (d - lethal_radius)), d < inflation_radius
+//   0   kFree
+// lethal_radius is the base's inscribed radius (0.18 m half-width) plus a margin: the
+// holonomic base keeps its long side along narrow passages, so it needs no more. Between
+// lethal_radius and circumscribed_radius the base may not turn freely (kCircumscribed
+// and above marks it).
+//
+// Update() recomputes only the changed region: distances in the obstacle-change box
+// grown by the inflation radius (reading obstacles a further radius out), and the
+// unknown flags in the state-change box. Growth of the grid recomputes all.
+#ifndef YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
+#define YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
+
+#include <cstdint>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "server/autonomy/mapping/grid_2d.h"
+#include "server/autonomy/mapping/occupancy_grid.h"
+
+namespace youbot::autonomy::mapping {
+
+struct CostmapOptions {
+  double lethal_radius = 0.25;         // m, robot centre to obstacle cell centre
+  double circumscribed_radius = 0.36;  // m, turning in place is safe beyond this
+  double inflation_radius = 1.0;       // m, costs fall to 0 here
+  double cost_scaling_factor = 4.0;    // 1/m
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CostmapOptions, lethal_radius, circumscribed_radius,
+                                                inflation_radius, cost_scaling_factor)
+
+class InflationCostmap {
+ public:
+  static constexpr uint8_t kFree = 0;
+  static constexpr uint8_t kInscribed = 253;
+  static constexpr uint8_t kLethal = 254;
+  static constexpr uint8_t kUnknown = 255;
+
+  explicit InflationCostmap(const CostmapOptions& options = {});
+
+  // Brings the costmap up to date with `grid`, given the boxes of cells whose obstacle
+  // status and whose state changed since the last call.
+  void Update(const LogOddsGrid& grid, const CellBox& obstacle_changes, const CellBox& state_changes);
+  // Recomputes everything.
+  void Rebuild(const LogOddsGrid& grid);
+
+  const CostmapOptions& options() const { return options_; }
+  const GridGeometry& geometry() const { return geometry_; }
+  uint8_t cost(int index) const { return cost_[index]; }
+  const std::vector<uint8_t>& costs() const { return cost_; }
+  // Distance (m) from the cell centre to the nearest occupied cell centre, capped at the
+  // inflation radius.
+  float distance(int index) const { return distance_[index]; }
+  // The cost at which the base may no longer turn in place.
+  uint8_t circumscribed_cost() const { return circumscribed_cost_; }
+  // True for a known cell the robot centre may occupy.
+  bool IsTraversable(int index) const { return cost_[index] < kInscribed; }
+  // Cost of a point in metres; kUnknown outside the grid.
+  uint8_t CostAt(const Eigen::Vector2d& point) const;
+  float DistanceAt(const Eigen::Vector2d& point) const;
+  uint64_t version() const { return version_; }
+
+ private:
+  void RecomputeDistances(const LogOddsGrid& grid, const CellBox& box);
+  void RecomputeCosts(const LogOddsGrid& grid, const CellBox& box);
+  uint8_t CostFor(float distance) const;
+
+  CostmapOptions options_;
+  GridGeometry geometry_;
+  uint64_t grid_geometry_version_ = ~uint64_t{0};
+  std::vector<float> distance_;
+  std::vector<uint8_t> cost_;
+  uint8_t circumscribed_cost_ = 0;
+  std::vector<uint8_t> cost_lut_;  // by distance in mm
+  uint64_t version_ = 0;
+  // Scratch for the distance transform.
+  std::vector<double> f_, d_, z_, column_;
+  std::vector<int> v_;
+};
+
+// The squared Euclidean distance transform (Felzenszwalb & Huttenlocher, "Distance
+// Transforms of Sampled Functions", 2012) of a width x height row-major grid where
+// `obstacle` is nonzero; distances in cells squared, large where there is no obstacle.
+std::vector<double> SquaredDistanceTransform(const std::vector<uint8_t>& obstacle, int width, int height);
+
+}  // namespace youbot::autonomy::mapping
+
+#endif  // YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
