@@ -27,6 +27,8 @@ const hooks = {
   lastMap: null,
   lastEvent: null,
   lastText: null,
+  lastReply: null,
+  replies: [],
   get scene() { return store.scene; },
   get draws() { return view.draws; },
   get robotScreen() { return view.robotScreen; },
@@ -45,13 +47,21 @@ let schema = null;
 const panel = new Panel({ store, view, hooks, send: (cmd) => sendCommand(cmd) });
 hooks.panel = panel;
 
+let nextId = 1;
+// Sends one JSON command with the token and a fresh id; the server answers with a
+// CommandReply frame that echoes the id. Returns the id, or null when not connected.
 function sendCommand(cmd) {
-  const msg = { token: panel.token(), ...cmd };
+  const id = `c${nextId++}`;
+  const msg = { token: panel.token(), id, ...cmd };
   const ok = conn ? conn.send(msg) : false;
-  const shown = { ...msg, token: msg.token ? '•••' : '' };
-  hooks.sent.push({ time: Date.now(), command: cmd.command, ok });
-  panel.log(ok ? 'info' : 'error', ok ? `sent ${JSON.stringify(shown)}` : `not connected: ${cmd.command} not sent`);
-  return ok;
+  hooks.sent.push({ time: Date.now(), id, command: cmd.command, ok });
+  if (!ok) {
+    panel.log('error', `not connected: ${cmd.command} not sent`);
+    return null;
+  }
+  const { token, ...shown } = msg;
+  panel.log('dim', `→ ${JSON.stringify(shown)}`);
+  return id;
 }
 hooks.send = sendCommand;
 
@@ -108,6 +118,13 @@ function onFrame(buffer, text) {
       store.status = payload;
       hooks.lastStatus = payload;
       break;
+    case 'reply': {
+      hooks.lastReply = payload;
+      hooks.replies.push({ id: payload.id, command: payload.command, ok: payload.ok, code: payload.code, message: payload.message });
+      if (hooks.replies.length > 100) hooks.replies.shift();
+      panel.noteReply(payload);
+      break;
+    }
     case 'event':
       store.addEvent(payload);
       hooks.lastEvent = payload;
@@ -116,7 +133,7 @@ function onFrame(buffer, text) {
     default:
       break;
   }
-  if (kind !== 'mission' && kind !== 'event' && kind !== 'status') view.requestDraw();
+  if (kind === 'scene' || kind === 'poses' || kind === 'state' || kind === 'map') view.requestDraw();
   panel.requestUpdate();
 }
 

@@ -159,8 +159,18 @@ export class MapView {
   mapBounds() {
     const m = this.store.map;
     if (!m || !m.grid || !m.grid.width) return null;
-    const g = m.grid, o = g.origin || { x: 0, y: 0 };
-    return { minX: o.x, minY: o.y, maxX: o.x + g.width * g.resolution, maxY: o.y + g.height * g.resolution };
+    const g = m.grid, o = g.origin || { x: 0, y: 0, yaw: 0 };
+    let b = null;
+    for (const [u, v] of [[0, 0], [g.width, 0], [0, g.height], [g.width, g.height]]) {
+      const c = Math.cos(o.yaw || 0), s = Math.sin(o.yaw || 0);
+      const mx = (o.x || 0) + c * u * g.resolution - s * v * g.resolution;
+      const my = (o.y || 0) + s * u * g.resolution + c * v * g.resolution;
+      const w = this.store.mapPoseToWorld({ x: mx, y: my, yaw: 0 });
+      if (!b) b = { minX: w.x, maxX: w.x, minY: w.y, maxY: w.y };
+      b.minX = Math.min(b.minX, w.x); b.maxX = Math.max(b.maxX, w.x);
+      b.minY = Math.min(b.minY, w.y); b.maxY = Math.max(b.maxY, w.y);
+    }
+    return b;
   }
 
   // The pose the robot is drawn at: the scene's base body (true pose, same frame as the
@@ -168,9 +178,11 @@ export class MapView {
   currentRobotPose() {
     const st = this.store;
     const truth = st.baseBody >= 0 ? st.bodyPose(st.baseBody) : null;
-    const est = st.state && st.state.estimated_pose;
-    const estPose = est ? { x: est.x, y: est.y, yaw: est.yaw } : null;
     const truthPose = truth ? { x: truth.p[0], y: truth.p[1], yaw: quatYaw(truth.q) } : null;
+    st.alignMap(truthPose);
+    const est = st.state && st.state.estimated_pose;
+    // The estimate lives in the map frame; drawn in the scene's world frame.
+    const estPose = est ? st.mapPoseToWorld({ x: est.x || 0, y: est.y || 0, yaw: est.yaw || 0 }) : null;
     let primary = null;
     if (this.poseSource === 'estimate') primary = estPose || truthPose;
     else if (this.poseSource === 'truth') primary = truthPose || estPose;
@@ -203,9 +215,17 @@ export class MapView {
 
     if (this.layers.grid) this._drawGrid(ctx, w, h, dpr);
     world();
-    if (this.layers.map) this._drawMap(ctx);
+    // Map-frame layers (grid, path, frontiers) sit on the world through mapToWorld.
+    const T = this.store.mapToWorld;
+    const inMapFrame = (fn) => {
+      ctx.save();
+      if (T) { ctx.translate(T.x, T.y); ctx.rotate(T.yaw); }
+      fn();
+      ctx.restore();
+    };
+    if (this.layers.map) inMapFrame(() => this._drawMap(ctx));
     if (this.layers.scene) this._drawScene(ctx, px);
-    if (this.layers.path || this.layers.frontiers) this._drawPlan(ctx, px);
+    if (this.layers.path || this.layers.frontiers) inMapFrame(() => this._drawPlan(ctx, px));
     if (this.layers.lidar && poses.primary) this._drawLidar(ctx, poses.primary, px);
     this.robotScreen = null;
     this.robotPose = poses.primary;
@@ -350,7 +370,7 @@ export class MapView {
       for (let i = 1; i < m.path.length; i++) ctx.lineTo(m.path[i].x, m.path[i].y);
       ctx.stroke();
     }
-    if (this.layers.path && m.has_goal && m.goal) {
+    if (this.layers.path && m.goal_valid && m.goal) {
       const r = 7 * px;
       ctx.strokeStyle = COLORS.goal;
       ctx.lineWidth = 2 * px;

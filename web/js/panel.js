@@ -44,9 +44,13 @@ export class Panel {
       try { localStorage.setItem(TOKEN_KEY, tokenInput.value.trim()); } catch (_) { /* storage off */ }
     });
 
-    $('estop-button').addEventListener('click', () => this.send({ command: 'estop' }));
+    $('estop-button').addEventListener('click', () => this.send({ command: 'estop', reason: 'dashboard E-STOP' }));
+    $('pause-button').addEventListener('click', () => this.send({ command: 'pause' }));
+    $('resume-button').addEventListener('click', () => this.send({ command: 'resume' }));
+    $('drive-button').addEventListener('click', () => this.send({ command: 'scripted_drive' }));
     $('release-button').addEventListener('click', () => this.send({ command: 'release_estop' }));
     $('explore-button').addEventListener('click', () => this.send({ command: 'start_explore' }));
+    // The server cancels the running mission; the command's own "id" is its echo id.
     $('cancel-button').addEventListener('click', () => this.send({ command: 'cancel_mission' }));
     $('speed-button').addEventListener('click', () => {
       const speed = Number($('speed-input').value);
@@ -55,14 +59,14 @@ export class Panel {
     });
     const mode = () => $('mode-select').value;
     $('reset-default').addEventListener('click', () => {
-      const cmd = { command: 'reset', default: true };
+      const cmd = { command: 'reset', default: true, cancel_mission: true };
       if (mode()) cmd.mode = mode();
       this.send(cmd);
     });
     $('reset-seed').addEventListener('click', () => {
       const seed = Number($('seed-input').value);
       if (!Number.isInteger(seed) || seed < 0) { this.log('error', 'seed must be a whole number >= 0'); return; }
-      const cmd = { command: 'reset', seed };
+      const cmd = { command: 'reset', seed, cancel_mission: true };
       if (mode()) cmd.mode = mode();
       this.send(cmd);
     });
@@ -131,6 +135,17 @@ export class Panel {
     while (this._stateTimes.length && now - this._stateTimes[0] > 2000) this._stateTimes.shift();
   }
 
+  noteReply(r) {
+    const ok = r.ok;
+    const text = `${r.command || 'command'} ${ok ? 'ok' : r.code || 'failed'}${r.message ? `: ${r.message}` : ''}`;
+    this.log(ok ? 'info' : 'error', text);
+    if (!ok && (r.code === 'UNAUTHENTICATED' || r.code === 'PERMISSION_DENIED')) {
+      const input = $('token-input');
+      input.classList.add('invalid');
+      setTimeout(() => input.classList.remove('invalid'), 2500);
+    }
+  }
+
   noteMission(m) {
     const key = `${m.id}:${m.state}`;
     if (key !== this._lastMissionKey) {
@@ -187,6 +202,12 @@ export class Panel {
       $('scenario').textContent = status.scenario_name || '–';
       $('speed').textContent = status.speed === 0 ? 'as fast as possible' : `${fmt(status.speed, 2)}×${status.paused ? ' (paused)' : ''}`;
       $('reset-count').textContent = String(toNum(status.reset_count));
+      $('viewers').textContent = status.viewers ? String(status.viewers) : '–';
+      $('paused').textContent = status.paused ? 'paused' : 'running';
+      if (!st) {
+        badge.dataset.estopped = String(!!status.emergency_stopped);
+        badge.textContent = status.emergency_stopped ? 'E-STOPPED' : 'running';
+      }
     }
 
     const m = this.store.mission;

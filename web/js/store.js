@@ -17,6 +17,32 @@ export class Store {
     this.events = [];
     this.baseBody = -1;
     this.lastPublish = 0;
+    // Pose of the autonomy's map frame in the world frame of the scene, {x, y, yaw}.
+    // The map frame is the robot's start pose, so it is taken once per Reset from the
+    // first true base pose and estimate that share a sim time. Null until then.
+    this.mapToWorld = null;
+  }
+
+  // Captures mapToWorld = truth * estimate^-1 when the two poses are of the same instant.
+  alignMap(truth) {
+    if (this.mapToWorld || !truth || !this.state || !this.state.estimated_pose || !this.poses) return;
+    if (Math.abs((this.poses.simTime || 0) - (this.state.sim_time || 0)) > 0.06) return;
+    const e = this.state.estimated_pose;
+    const yaw = truth.yaw - (e.yaw || 0);
+    const c = Math.cos(yaw), s = Math.sin(yaw);
+    this.mapToWorld = {
+      x: truth.x - (c * (e.x || 0) - s * (e.y || 0)),
+      y: truth.y - (s * (e.x || 0) + c * (e.y || 0)),
+      yaw,
+    };
+  }
+
+  // A map-frame pose {x, y, yaw} in the world frame (identity before alignment).
+  mapPoseToWorld(p) {
+    const T = this.mapToWorld;
+    if (!T || !p) return p;
+    const c = Math.cos(T.yaw), s = Math.sin(T.yaw);
+    return { x: T.x + c * p.x - s * p.y, y: T.y + s * p.x + c * p.y, yaw: (p.yaw || 0) + T.yaw };
   }
 
   setScene(scene) {
@@ -31,7 +57,9 @@ export class Store {
       return { type: g.type, body: g.body || 0, size, lp, lq, rgba, name: g.name || '', samples: geomSamples(g.type, size) };
     });
     const names = Array.from(scene.body_names || []);
-    this.scene = { resetCount: toNum(scene.reset_count), bodyNames: names, geoms };
+    const resetCount = toNum(scene.reset_count);
+    const newWorld = !this.scene || this.scene.resetCount !== resetCount;
+    this.scene = { resetCount, bodyNames: names, geoms };
     this.baseBody = -1;
     for (const re of BASE_PATTERNS) {
       const i = names.findIndex((n, idx) => idx > 0 && re.test(n));
@@ -39,6 +67,12 @@ export class Store {
     }
     // Poses of the previous model no longer line up with the new body list.
     if (this.poses && this.poses.count !== names.length) this.poses = null;
+    // A new world: a new start pose, so a new map frame; the old map is gone too. (The
+    // same scene again, as on a reconnect, keeps both.)
+    if (newWorld) {
+      this.mapToWorld = null;
+      this.map = null;
+    }
   }
 
   setPoses(p) {
