@@ -1,0 +1,158 @@
+"""Runs the real youbot-server binary for end-to-end tests, as a remote user would.
+
+The server starts on ephemeral ports (--grpc-port 0 --http-port 0) and announces them:
+    gRPC listening on 127.0.0.1:PORT
+    Dashboard: http://127.0.0.1:PORT/
+Every wait here is bounded. Only 127.0.0.1 is used.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
+CLIENT_DIR = os.path.join(REPO, "clients", "python")
+PYTHON = "/usr/bin/python3"  # Debian's, with python3-grpcio
+
+if CLIENT_DIR not in sys.path:
+    sys.path.insert(0, CLIENT_DIR)
+
+GRPC_RE = re.compile(r"gRPC listening on 127\.0\.0\.1:(\d+)")
+HTTP_RE = re.compile(r"Dashboard: http://127\.0\.0\.1:(\d+)/")
+
+
+def find_server() -> str:
+    """The youbot-server binary: $YOUBOT_SERVER, else the first one under a build folder."""
+    env = os.environ.get("YOUBOT_SERVER")
+    if env:
+        if not os.access(env, os.X_OK):
+            raise FileNotFoundError(f"YOUBOT_SERVER={env} is not an executable")
+        return env
+    for build in sorted(d for d in os.listdir(REPO) if d.startswith("build")):
+        for root, _dirs, files in os.walk(os.path.join(REPO, build)):
+            if "youbot-server" in files:
+                path = os.path.join(root, "youbot-server")
+                if os.access(path, os.X_OK):
+                    return path
+    raise FileNotFoundError("youbot-server not found: build it or set YOUBOT_SERVER")
+
+
+class Server:
+    """One youbot-server process. Use as a context manager."""
+
+    def __init__(self, binary: str | None = None, speed: float = 0.0, token: str | None = None,
+                 extra_args: tuple[str, ...] = (), start_timeout: float = 90.0):
+        self.binary = binary or find_server()
+        self.speed = speed
+        self.token = token
+        self.extra_args = tuple(extra_args)
+        self.start_timeout = start_timeout
+        self.proc: subprocess.Popen | None = None
+        self.grpc_port = 0
+        self.http_port = 0
+        self.lines: list[str] = []
+        self._lock = threading.Lock()
+        self._ready = threading.Event()
+
+    @property
+    def target(self) -> str:
+        return f"127.0.0.1:{self.grpc_port}"
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.http_port}/"
+
+    def output(self) -> str:
+        with self._lock:
+            return "".join(self.lines)
+
+    def _reader(self) -> None:
+        assert self.proc and self.proc.stdout
+        for line in self.proc.stdout:
+            with self._lock:
+                self.lines.append(line)
+                if len(self.lines) > 5000:
+                    del self.lines[:1000]
+            m = GRPC_RE.search(line)
+            if m:
+                self.grpc_port = int(m.group(1))
+            m = HTTP_RE.search(line)
+            if m:
+                self.http_port = int(m.group(1))
+            if self.grpc_port and self.http_port:
+                self._ready.set()
+        self._ready.set()
+
+    def start(self) -> "Server":
+        args = [self.binary, "--grpc-port", "0", "--http-port", "0", "--speed", f"{self.speed:g}"]
+        if self.token:
+            args += ["--token", self.token]
+        args += list(self.extra_args)
+        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                     stdin=subprocess.DEVNULL, cwd=REPO, start_new_session=True)
+        threading.Thread(target=self._reader, daemon=True).start()
+        if not self._ready.wait(self.start_timeout) or not (self.grpc_port and self.http_port):
+            out = self.output()
+            self.stop()
+            raise RuntimeError(f"youbot-server did not announce its ports within {self.start_timeout:.0f} s:\n{out}")
+        from youbot_client import Client
+
+        with Client(self.target) as c:
+            c.wait_ready(timeout=self.start_timeout)
+        return self
+
+    def alive(self) -> bool:
+        return self.proc is not None and self.proc.poll() is None
+
+    def stop(self, timeout: float = 15.0) -> int | None:
+        """SIGINT, then SIGKILL after `timeout`. Returns the exit code."""
+        if not self.proc:
+            return None
+        if self.proc.poll() is None:
+            try:
+                self.proc.send_signal(signal.SIGINT)
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait(10)
+        return self.proc.returncode
+
+    def __enter__(self) -> "Server":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def run_cli(target: str, *args: str, token: str | None = None, timeout: float = 60.0,
+            env_extra: dict | None = None) -> subprocess.CompletedProcess:
+    """Runs `python3 -m youbot_client --target TARGET ARGS...` and returns the result."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = CLIENT_DIR + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    env.pop("YOUBOT_TOKEN", None)
+    if env_extra:
+        env.update(env_extra)
+    cmd = [PYTHON, "-m", "youbot_client", "--target", target]
+    if token:
+        cmd += ["--token", token]
+    cmd += list(args)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env, stdin=subprocess.DEVNULL)
+
+
+def wait_until(pred, timeout: float, interval: float = 0.05, what: str = "condition"):
+    """Polls pred() until it returns a truthy value; raises AssertionError after timeout."""
+    deadline = time.monotonic() + timeout
+    last = None
+    while time.monotonic() < deadline:
+        last = pred()
+        if last:
+            return last
+        time.sleep(interval)
+    raise AssertionError(f"timed out after {timeout:.1f} s waiting for {what} (last: {last!r})")
