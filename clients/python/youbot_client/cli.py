@@ -504,14 +504,19 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {e.code.name} ({e.code.value[0]}): {e.message or 'no message'}"
               + (f" [{e.method}]" if e.method else ""), file=sys.stderr)
         return EXIT_RPC
+    except BrokenPipeError:
+        # The reader went away (`youbot state | head`): not an error.
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        except OSError:
+            pass
+        return 0
     except (ValueError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except BrokenPipeError:
-        return 0
     finally:
         client.close()
 
