@@ -54,7 +54,9 @@ export class Store {
       const lq = lpq ? normQuat([lpq.w || 0, lpq.x || 0, lpq.y || 0, lpq.z || 0]) : [1, 0, 0, 0];
       const rgba = g.rgba && g.rgba.length >= 3 ? Array.from(g.rgba) : [0.5, 0.5, 0.5, 1];
       if (rgba.length < 4) rgba.push(1);
-      return { type: g.type, body: g.body || 0, size, lp, lq, rgba, name: g.name || '', samples: geomSamples(g.type, size) };
+      // Invisible geoms (alpha 0: collision volumes drawn by other geoms) are not drawn.
+      const samples = rgba[3] < 0.05 ? null : geomSamples(g.type, size);
+      return { type: g.type, body: g.body || 0, size, lp, lq, rgba, name: g.name || '', samples };
     });
     const names = Array.from(scene.body_names || []);
     const resetCount = toNum(scene.reset_count);
