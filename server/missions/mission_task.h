@@ -1,0 +1,40 @@
+// MissionTask: one kind of mission's behaviour, ticked by the mission runner in the sim thread.
+//
+// A task sees the autonomy facade and the tick's sensors, writes the base/arm commands
+// for the tick, and reports its phase, progress and result into the Mission record.
+#ifndef YOUBOT_SERVER_MISSIONS_MISSION_TASK_H_
+#define YOUBOT_SERVER_MISSIONS_MISSION_TASK_H_
+
+#include <string>
+
+#include "server/autonomy/autonomy.h"
+#include "server/autonomy/io/robot_io.h"
+#include "youbot/v1/mission.pb.h"
+
+namespace youbot::server {
+
+// What a task may use during one control tick. Lives on the sim thread's stack.
+struct MissionContext {
+  autonomy::Autonomy& autonomy;
+  const autonomy::SensorFrame& sensors;
+  double sim_time = 0.0;  // s
+};
+
+enum class TaskOutcome { kRunning, kSucceeded, kFailed, kCanceled };
+
+class MissionTask {
+ public:
+  virtual ~MissionTask() = default;
+  // Called once, at the first control tick after the mission was queued.
+  virtual void Start(MissionContext& ctx, v1::Mission& mission) = 0;
+  // Advances one 50 ms tick: fills `command` and updates mission phase/progress/result.
+  // On kFailed, `mission.error` says why.
+  virtual TaskOutcome Tick(MissionContext& ctx, v1::Mission& mission,
+                           autonomy::CommandFrame& command) = 0;
+  // Stops the behaviour at once (cancel, e-stop, reset, divergence).
+  virtual void Stop(autonomy::Autonomy& autonomy) = 0;
+};
+
+}  // namespace youbot::server
+
+#endif  // YOUBOT_SERVER_MISSIONS_MISSION_TASK_H_
