@@ -45,8 +45,11 @@ ExternalProject_Add(youbot_fuzzers
   INSTALL_COMMAND ""
   BUILD_BYPRODUCTS ${_fuzz_bin}/scenario_fuzzer)
 
-# name, max input length in bytes
-set(_fuzz_targets "scenario\;8192")
+# name, max input length in bytes; a target whose code has not landed is left out.
+set(_fuzz_targets)
+if(EXISTS ${PROJECT_SOURCE_DIR}/sim/scenario/scenario.cc)
+  list(APPEND _fuzz_targets "scenario\;8192")
+endif()
 foreach(_entry IN LISTS _fuzz_targets)
   list(GET _entry 0 _name)
   list(GET _entry 1 _max_len)

@@ -25,7 +25,9 @@ function(youbot_fuzzer name)
 endfunction()
 
 # (a) The scenario loader.
-youbot_fuzzer(scenario_fuzzer
-  scenario_fuzzer.cc
-  ${YOUBOT_SOURCE_DIR}/sim/scenario/scenario.cc)
-target_link_libraries(scenario_fuzzer PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
+if(EXISTS ${YOUBOT_SOURCE_DIR}/sim/scenario/scenario.cc)
+  youbot_fuzzer(scenario_fuzzer
+    scenario_fuzzer.cc
+    ${YOUBOT_SOURCE_DIR}/sim/scenario/scenario.cc)
+  target_link_libraries(scenario_fuzzer PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
+endif()
