@@ -1,0 +1,43 @@
+#include "server/autonomy/slam/constraint_builder_2d.h"
+
+namespace youbot::autonomy::slam {
+
+ConstraintBuilder2D::ConstraintBuilder2D(const ConstraintBuilderOptions& options)
+    : options_(options), refiner_(options.gauss_newton_scan_matcher) {}
+
+PointCloud ConstraintBuilder2D::FilterPoints(const PointCloud& returns) const {
+  return AdaptiveVoxelFilter(returns, options_.adaptive_voxel_filter);
+}
+
+const FastCorrelativeScanMatcher2D& ConstraintBuilder2D::MatcherFor(int submap_id, const Submap2D& submap) {
+  for (auto it = cache_.begin(); it != cache_.end(); ++it) {
+    if (it->first == submap_id) {
+      cache_.splice(cache_.begin(), cache_, it);
+      return *cache_.front().second;
+    }
+  }
+  cache_.emplace_front(submap_id, std::make_unique<FastCorrelativeScanMatcher2D>(
+                                      submap.grid(), options_.fast_correlative_scan_matcher));
+  while (static_cast<int>(cache_.size()) > std::max(1, options_.max_cached_submaps)) cache_.pop_back();
+  return *cache_.front().second;
+}
+
+std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const Submap2D& submap,
+                                                           const PointCloud& points,
+                                                           const Rigid2d& initial_relative_pose) {
+  if (points.empty()) return std::nullopt;
+  ++num_searches_;
+  const FastCorrelativeScanMatcher2D& matcher = MatcherFor(submap_id, submap);
+  // The grid lives in local coordinates: the node's pose in the grid frame.
+  const Rigid2d initial_in_grid = submap.local_pose() * initial_relative_pose;
+  float score = 0.0f;
+  Rigid2d found;
+  if (!matcher.Match(initial_in_grid, points, static_cast<float>(options_.min_score), &score, &found)) {
+    return std::nullopt;
+  }
+  Rigid2d refined;
+  refiner_.Match(found.translation(), found, points, submap.grid(), &refined);
+  return LoopClosureMatch{submap.local_pose().inverse() * refined, score};
+}
+
+}  // namespace youbot::autonomy::slam

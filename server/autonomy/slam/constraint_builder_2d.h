@@ -1,0 +1,88 @@
+// ConstraintBuilder2D: loop-closure constraints between a node (a scan) and a finished
+// submap, as Cartographer's mapping/internal/constraints/constraint_builder_2d.h
+// (Hess et al. 2016, section V.B-C).
+//
+// For a (node, submap) pair whose current global estimates lie within
+// max_constraint_distance, and that the per-submap sampler lets through: (1) express
+// the node's pose in the submap's grid frame; (2) branch-and-bound search of the window
+// around it (FastCorrelativeScanMatcher2D, precomputed once per submap and cached, LRU);
+// (3) reject below min_score; (4) refine with Gauss-Newton on the submap; (5) emit the
+// relative pose submap -> node. The searches run synchronously; the pose graph bounds
+// how many run per added node, which keeps a tick's cost bounded.
+#ifndef YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_
+#define YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_
+
+#include <list>
+#include <memory>
+#include <optional>
+#include <utility>
+
+#include "server/autonomy/slam/fast_correlative_scan_matcher_2d.h"
+#include "server/autonomy/slam/gauss_newton_scan_matcher_2d.h"
+#include "server/autonomy/slam/range_data.h"
+#include "server/autonomy/slam/submap_2d.h"
+
+namespace youbot::autonomy::slam {
+
+struct ConstraintBuilderOptions {
+  double sampling_ratio = 0.3;           // fraction of (node, submap) pairs searched
+  double max_constraint_distance = 15.0; // m, node to submap origin
+  double min_score = 0.55;
+  AdaptiveVoxelFilterOptions adaptive_voxel_filter{0.9, 100, 50.0};  // the node's points
+  FastCorrelativeScanMatcherOptions fast_correlative_scan_matcher;
+  GaussNewtonScanMatcherOptions gauss_newton_scan_matcher{20.0, 10.0, 1.0, 20, 1e-6};
+  int max_cached_submaps = 12;  // precomputed grid stacks kept in memory
+};
+
+// Keeps `ratio` of the pulses, deterministically (Cartographer's FixedRatioSampler).
+class FixedRatioSampler {
+ public:
+  explicit FixedRatioSampler(double ratio = 1.0) : ratio_(ratio) {}
+  bool Pulse() {
+    ++pulses_;
+    if (static_cast<double>(samples_) / pulses_ < ratio_) {
+      ++samples_;
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  double ratio_;
+  long pulses_ = 0;
+  long samples_ = 0;
+};
+
+struct LoopClosureMatch {
+  Rigid2d relative_pose;  // node in the submap frame
+  float score = 0.0f;
+};
+
+class ConstraintBuilder2D {
+ public:
+  explicit ConstraintBuilder2D(const ConstraintBuilderOptions& options = {});
+
+  const ConstraintBuilderOptions& options() const { return options_; }
+
+  // Filters a node's returns (tracking frame) into the points used for loop closure.
+  PointCloud FilterPoints(const PointCloud& returns) const;
+
+  // Searches around initial_relative_pose (node in submap frame). Returns the refined
+  // relative pose when the match scores above min_score.
+  std::optional<LoopClosureMatch> Match(int submap_id, const Submap2D& submap, const PointCloud& points,
+                                        const Rigid2d& initial_relative_pose);
+
+  int num_searches() const { return num_searches_; }
+
+ private:
+  const FastCorrelativeScanMatcher2D& MatcherFor(int submap_id, const Submap2D& submap);
+
+  ConstraintBuilderOptions options_;
+  GaussNewtonScanMatcher2D refiner_;
+  std::list<std::pair<int, std::unique_ptr<FastCorrelativeScanMatcher2D>>> cache_;  // most recent first
+  int num_searches_ = 0;
+};
+
+}  // namespace youbot::autonomy::slam
+
+#endif  // YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_

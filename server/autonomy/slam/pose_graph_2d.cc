@@ -1,0 +1,209 @@
+#include "server/autonomy/slam/pose_graph_2d.h"
+
+#include <algorithm>
+
+namespace youbot::autonomy::slam {
+
+PoseGraph2D::PoseGraph2D(const PoseGraphOptions& options, const Rigid2d& initial_local_to_global)
+    : options_(options),
+      constraint_builder_(options.constraint_builder),
+      optimization_problem_(options.optimization),
+      local_to_global_(initial_local_to_global) {}
+
+int PoseGraph2D::SubmapIdFor(const std::shared_ptr<const Submap2D>& submap) {
+  for (int i = static_cast<int>(submaps_.size()) - 1; i >= 0 && i >= static_cast<int>(submaps_.size()) - 3; --i) {
+    if (submaps_[i].submap == submap) return i;
+  }
+  PoseGraphSubmap slot;
+  slot.submap = submap;
+  slot.global_pose = local_to_global_ * submap->local_pose();
+  submaps_.push_back(std::move(slot));
+  samplers_.emplace_back(options_.constraint_builder.sampling_ratio);
+  return static_cast<int>(submaps_.size()) - 1;
+}
+
+int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<Rigid2d>& odometry) {
+  optimized_last_call_ = false;
+  const int node_id = static_cast<int>(nodes_.size());
+  PoseGraphNode node;
+  node.time = result.time;
+  node.local_pose = result.local_pose;
+  node.global_pose = local_to_global_ * result.local_pose;
+  node.odometry = odometry;
+  node.range_data = result.range_data;
+  if (result.matching_points) {
+    node.loop_closure_points =
+        std::make_shared<const PointCloud>(constraint_builder_.FilterPoints(*result.matching_points));
+  } else {
+    node.loop_closure_points = std::make_shared<const PointCloud>();
+  }
+  nodes_.push_back(std::move(node));
+
+  std::vector<int> newly_finished;
+  for (const auto& submap : result.insertion_submaps) {
+    const int submap_id = SubmapIdFor(submap);
+    PoseGraphSubmap& slot = submaps_[submap_id];
+    if (slot.first_node < 0) slot.first_node = node_id;
+    slot.last_node = node_id;
+    PoseGraphConstraint c;
+    c.submap_id = submap_id;
+    c.node_id = node_id;
+    c.relative_pose = submap->local_pose().inverse() * result.local_pose;
+    c.translation_weight = options_.matcher_translation_weight;
+    c.rotation_weight = options_.matcher_rotation_weight;
+    c.tag = PoseGraphConstraint::Tag::kIntraSubmap;
+    constraints_.push_back(c);
+    if (submap->finished() && !slot.finished) {
+      slot.finished = true;
+      newly_finished.push_back(submap_id);
+    }
+  }
+
+  if (options_.loop_closure_enabled) {
+    for (int s = 0; s < static_cast<int>(submaps_.size()); ++s) {
+      if (submaps_[s].finished && (node_id < submaps_[s].first_node || node_id > submaps_[s].last_node)) {
+        pending_.push_back({node_id, s});
+      }
+    }
+    for (const int s : newly_finished) {
+      for (int n = 0; n < node_id; ++n) {
+        if (n < submaps_[s].first_node || n > submaps_[s].last_node) pending_.push_back({n, s});
+      }
+    }
+  }
+
+  ++nodes_since_optimization_;
+  const bool due =
+      nodes_since_optimization_ >= options_.optimize_every_n_nodes ||
+      (options_.optimize_after_loop_closures > 0 &&
+       loop_closures_since_optimization_ >= options_.optimize_after_loop_closures &&
+       nodes_since_optimization_ >= options_.min_nodes_between_optimizations);
+  if (due) {
+    RunOptimization();
+  } else {
+    RunSearches(options_.max_searches_per_node);
+  }
+  statistics_.num_nodes = static_cast<int>(nodes_.size());
+  statistics_.num_submaps = static_cast<int>(submaps_.size());
+  statistics_.pending_searches = pending_.size();
+  return node_id;
+}
+
+void PoseGraph2D::AddPositionPrior(int node_id, const Eigen::Vector2d& position, double sigma) {
+  position_priors_.push_back({node_id, position, sigma});
+  optimized_last_call_ = false;
+  if (options_.optimize_on_position_prior) RunOptimization();
+}
+
+void PoseGraph2D::AddYawPrior(int node_id, double yaw, double sigma) {
+  yaw_priors_.push_back({node_id, yaw, sigma});
+}
+
+void PoseGraph2D::RunSearches(int budget) {
+  int runs = 0;
+  while (!pending_.empty() && (budget <= 0 || runs < budget)) {
+    const Search search = pending_.front();
+    pending_.pop_front();
+    const int before = constraint_builder_.num_searches();
+    ComputeConstraint(search.node_id, search.submap_id);
+    runs += constraint_builder_.num_searches() - before;
+  }
+  statistics_.num_searches = constraint_builder_.num_searches();
+  statistics_.pending_searches = pending_.size();
+}
+
+void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
+  const PoseGraphSubmap& slot = submaps_[submap_id];
+  if (!slot.finished || (node_id >= slot.first_node && node_id <= slot.last_node)) return;
+  const PoseGraphNode& node = nodes_[node_id];
+  const Rigid2d initial = slot.global_pose.inverse() * node.global_pose;
+  if (initial.translation().norm() > options_.constraint_builder.max_constraint_distance) return;
+  if (!samplers_[submap_id].Pulse()) return;
+  const std::optional<LoopClosureMatch> match =
+      constraint_builder_.Match(submap_id, *slot.submap, *node.loop_closure_points, initial);
+  if (!match) return;
+  PoseGraphConstraint c;
+  c.submap_id = submap_id;
+  c.node_id = node_id;
+  c.relative_pose = match->relative_pose;
+  c.translation_weight = options_.loop_closure_translation_weight;
+  c.rotation_weight = options_.loop_closure_rotation_weight;
+  c.tag = PoseGraphConstraint::Tag::kInterSubmap;
+  c.score = match->score;
+  constraints_.push_back(c);
+  ++loop_closures_since_optimization_;
+  ++statistics_.num_loop_closures;
+}
+
+void PoseGraph2D::RunOptimization() {
+  const int num_submaps = static_cast<int>(submaps_.size());
+  const int num_nodes = static_cast<int>(nodes_.size());
+  if (num_nodes == 0) return;
+  std::vector<Eigen::Vector3d> poses;
+  poses.reserve(num_submaps + num_nodes);
+  for (const auto& s : submaps_) poses.push_back(s.global_pose.ToVector());
+  for (const auto& n : nodes_) poses.push_back(n.global_pose.ToVector());
+  std::vector<bool> fixed(poses.size(), false);
+  if (position_priors_.empty()) fixed[0] = true;  // the gauge: the first submap (or node)
+
+  std::vector<RelativePoseFactor> relative;
+  relative.reserve(constraints_.size() + 2 * num_nodes);
+  for (const PoseGraphConstraint& c : constraints_) {
+    RelativePoseFactor f;
+    f.from = c.submap_id;
+    f.to = num_submaps + c.node_id;
+    f.measurement = c.relative_pose;
+    f.translation_weight = c.translation_weight;
+    f.rotation_weight = c.rotation_weight;
+    if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) {
+      f.loss = options_.loop_closure_loss;
+      f.loss_scale = options_.loop_closure_loss_scale;
+    }
+    relative.push_back(f);
+  }
+  for (int i = 1; i < num_nodes; ++i) {
+    const PoseGraphNode& a = nodes_[i - 1];
+    const PoseGraphNode& b = nodes_[i];
+    RelativePoseFactor f;
+    f.from = num_submaps + i - 1;
+    f.to = num_submaps + i;
+    if (options_.local_slam_translation_weight > 0.0) {
+      f.measurement = a.local_pose.inverse() * b.local_pose;
+      f.translation_weight = options_.local_slam_translation_weight;
+      f.rotation_weight = options_.local_slam_rotation_weight;
+      relative.push_back(f);
+    }
+    if (options_.odometry_translation_weight > 0.0 && a.odometry && b.odometry) {
+      f.measurement = a.odometry->inverse() * (*b.odometry);
+      f.translation_weight = options_.odometry_translation_weight;
+      f.rotation_weight = options_.odometry_rotation_weight;
+      relative.push_back(f);
+    }
+  }
+  std::vector<PositionPriorFactor> positions;
+  for (const PositionPrior& p : position_priors_) {
+    positions.push_back({num_submaps + p.node_id, p.position, 1.0 / p.sigma, RobustLoss::kNone, 1.0});
+  }
+  std::vector<YawPriorFactor> yaws;
+  for (const YawPrior& p : yaw_priors_) yaws.push_back({num_submaps + p.node_id, p.yaw, 1.0 / p.sigma});
+
+  const OptimizationSummary summary = optimization_problem_.Solve(&poses, fixed, relative, positions, yaws);
+  for (int s = 0; s < num_submaps; ++s) submaps_[s].global_pose = Rigid2d::FromVector(poses[s]);
+  for (int n = 0; n < num_nodes; ++n) nodes_[n].global_pose = Rigid2d::FromVector(poses[num_submaps + n]);
+  local_to_global_ = nodes_.back().global_pose * nodes_.back().local_pose.inverse();
+
+  nodes_since_optimization_ = 0;
+  loop_closures_since_optimization_ = 0;
+  optimized_last_call_ = true;
+  statistics_.last_optimization = summary;
+  ++statistics_.num_optimizations;
+  statistics_.total_optimization_ms += summary.wall_ms;
+  statistics_.max_optimization_ms = std::max(statistics_.max_optimization_ms, summary.wall_ms);
+}
+
+void PoseGraph2D::RunFinalOptimization() {
+  RunSearches(0);
+  RunOptimization();
+}
+
+}  // namespace youbot::autonomy::slam

@@ -1,0 +1,167 @@
+// PoseGraph2D: global SLAM, as Cartographer's mapping/internal/2d/pose_graph_2d.h (Hess
+// et al. 2016, section V).
+//
+// Nodes are the scans that local SLAM inserted, submaps are the local grids; both get a
+// global pose. Constraints:
+//   - intra-submap: each node in the (two) submaps it was inserted into, from local SLAM;
+//   - local SLAM: consecutive nodes, the relative local pose;
+//   - odometry: consecutive nodes, the relative wheel-odometry pose (when given);
+//   - loop closures (inter-submap): a node matched against an older finished submap by
+//     branch and bound (ConstraintBuilder2D), under a robust loss against false matches;
+//   - absolute priors: a position (e.g. a GPS fix) or a yaw (compass) on a node.
+// When a node arrives: it is linked to its submaps and its predecessor; searches are
+// queued for it against every finished submap, and, when a submap has just finished,
+// for every older node against that submap; at most max_searches_per_node queued
+// searches then run. Every optimize_every_n_nodes nodes (or after a loop closure, or
+// a position prior) the whole graph is optimised (OptimizationProblem2D) and nodes
+// added later are placed with the resulting local-to-global transform.
+#ifndef YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
+#define YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "server/autonomy/slam/constraint_builder_2d.h"
+#include "server/autonomy/slam/local_trajectory_builder_2d.h"
+#include "server/autonomy/slam/optimization_problem_2d.h"
+#include "server/autonomy/slam/rigid2d.h"
+#include "server/autonomy/slam/submap_2d.h"
+
+namespace youbot::autonomy::slam {
+
+struct PoseGraphOptions {
+  bool loop_closure_enabled = true;
+  int optimize_every_n_nodes = 90;
+  // Also optimise once this many loop closures are new (0 = only every n nodes), but not
+  // more often than every min_nodes_between_optimizations nodes.
+  int optimize_after_loop_closures = 1;
+  int min_nodes_between_optimizations = 10;
+  bool optimize_on_position_prior = true;
+  // Queued loop-closure searches run per added node (0 = all, at once).
+  int max_searches_per_node = 4;
+  ConstraintBuilderOptions constraint_builder;
+  OptimizationOptions optimization;
+  // Weights are 1 / sigma (1/m for translations, 1/rad for rotations).
+  double matcher_translation_weight = 50.0;    // intra-submap
+  double matcher_rotation_weight = 100.0;
+  double local_slam_translation_weight = 100.0;  // consecutive nodes, local SLAM
+  double local_slam_rotation_weight = 200.0;
+  double odometry_translation_weight = 10.0;   // consecutive nodes, wheel odometry (0 = off)
+  double odometry_rotation_weight = 20.0;
+  double loop_closure_translation_weight = 50.0;
+  double loop_closure_rotation_weight = 100.0;
+  RobustLoss loop_closure_loss = RobustLoss::kHuber;
+  double loop_closure_loss_scale = 2.0;  // in sigmas
+};
+
+struct PoseGraphNode {
+  double time = 0.0;
+  Rigid2d local_pose;
+  Rigid2d global_pose;
+  std::optional<Rigid2d> odometry;
+  std::shared_ptr<const RangeData> range_data;            // tracking frame
+  std::shared_ptr<const PointCloud> loop_closure_points;  // tracking frame
+};
+
+struct PoseGraphSubmap {
+  std::shared_ptr<const Submap2D> submap;
+  Rigid2d global_pose;
+  int first_node = -1;  // nodes inserted into it are first_node..last_node
+  int last_node = -1;
+  bool finished = false;
+};
+
+struct PoseGraphConstraint {
+  enum class Tag { kIntraSubmap, kInterSubmap };
+  int submap_id = 0;
+  int node_id = 0;
+  Rigid2d relative_pose;  // node in the submap frame
+  double translation_weight = 1.0;
+  double rotation_weight = 1.0;
+  Tag tag = Tag::kIntraSubmap;
+  float score = 0.0f;
+};
+
+struct PoseGraphStatistics {
+  int num_nodes = 0;
+  int num_submaps = 0;
+  int num_loop_closures = 0;
+  int num_searches = 0;
+  int num_optimizations = 0;
+  size_t pending_searches = 0;
+  OptimizationSummary last_optimization;
+  double total_optimization_ms = 0.0;
+  double max_optimization_ms = 0.0;
+};
+
+class PoseGraph2D {
+ public:
+  explicit PoseGraph2D(const PoseGraphOptions& options = {},
+                       const Rigid2d& initial_local_to_global = Rigid2d::Identity());
+
+  // Adds the node of an inserted local matching result; odometry is the wheel odometry
+  // pose at its time, when known. Does the bounded loop-closure work and optimises when
+  // due. Returns the node id.
+  int AddNode(const LocalMatchingResult& result, const std::optional<Rigid2d>& odometry);
+
+  // Absolute priors on a node, in the global frame.
+  void AddPositionPrior(int node_id, const Eigen::Vector2d& position, double sigma);
+  void AddYawPrior(int node_id, double yaw, double sigma);
+
+  // Optimises the whole graph now.
+  void RunOptimization();
+  // Runs every queued search, then optimises (end of a run, or when idle).
+  void RunFinalOptimization();
+
+  // Maps local poses to global ones, from the last optimisation.
+  const Rigid2d& local_to_global() const { return local_to_global_; }
+  const std::vector<PoseGraphNode>& nodes() const { return nodes_; }
+  const std::vector<PoseGraphSubmap>& submaps() const { return submaps_; }
+  const std::vector<PoseGraphConstraint>& constraints() const { return constraints_; }
+  const PoseGraphStatistics& statistics() const { return statistics_; }
+  // Whether the last AddNode (or prior) ran an optimisation.
+  bool optimized_last_call() const { return optimized_last_call_; }
+
+ private:
+  struct PositionPrior {
+    int node_id;
+    Eigen::Vector2d position;
+    double sigma;
+  };
+  struct YawPrior {
+    int node_id;
+    double yaw;
+    double sigma;
+  };
+  struct Search {
+    int node_id;
+    int submap_id;
+  };
+
+  int SubmapIdFor(const std::shared_ptr<const Submap2D>& submap);
+  // Runs queued searches until `budget` matcher runs were made (0 = all).
+  void RunSearches(int budget);
+  void ComputeConstraint(int node_id, int submap_id);
+
+  PoseGraphOptions options_;
+  ConstraintBuilder2D constraint_builder_;
+  OptimizationProblem2D optimization_problem_;
+  Rigid2d local_to_global_;
+  std::vector<PoseGraphNode> nodes_;
+  std::vector<PoseGraphSubmap> submaps_;
+  std::vector<FixedRatioSampler> samplers_;  // per submap
+  std::vector<PoseGraphConstraint> constraints_;
+  std::vector<PositionPrior> position_priors_;
+  std::vector<YawPrior> yaw_priors_;
+  std::deque<Search> pending_;
+  int nodes_since_optimization_ = 0;
+  int loop_closures_since_optimization_ = 0;
+  bool optimized_last_call_ = false;
+  PoseGraphStatistics statistics_;
+};
+
+}  // namespace youbot::autonomy::slam
+
+#endif  // YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
