@@ -4,9 +4,9 @@
   measured.
 -->
 <mujoco>
-  <option timestep="0.002" cone="elliptic" impratio="10" noslip_iterations="10"
+  <option timestep="0.002" cone="elliptic" impratio="10" noslip_iterations="5"
           solver="Newton" iterations="50" tolerance="1e-8">
     <flag multiccd="enable"/>
   </option>
-  <size njmax="4000" nconmax="800"/>
+  <size njmax="1200" nconmax="300"/>
 </mujoco>

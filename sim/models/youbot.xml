@@ -25,11 +25,15 @@
       <default class="youbot_collision">
         <geom contype="2" conaffinity="1"/>
       </default>
-      <!-- Finger pads: high friction with torsional friction (condim 4), stiff contact. -->
+      <!-- Finger pads: high sliding friction plus torsional friction (condim 4); priority=1
+           makes pad contacts use these values whatever the object's. solref is in the direct
+           form (-stiffness, -damping): the large damping makes MuJoCo's velocity-level
+           friction constraint stick hard when the gripper accelerates (turning base), and
+           stays stable at the 2 ms step (damping 1000 diverges). Tuned by measurement, see
+           README.md. -->
       <default class="youbot_pad">
-        <geom contype="2" conaffinity="1" condim="4" friction="1.5 0.02 0.0001"
-              solref="0.01 1" solimp="0.95 0.99 0.001" priority="1"
-              rgba="0.15 0.15 0.15 1"/>
+        <geom contype="2" conaffinity="1" condim="4" friction="1.5 0.02 0.001" priority="1"
+              solref="-5000 -500" solimp="0.9 0.95 0.001" rgba="0.15 0.15 0.15 1"/>
       </default>
       <default class="youbot_wheel">
         <joint type="hinge" axis="0 1 0" damping="0.001" armature="0.001"/>

@@ -1,0 +1,6 @@
+# Physics proof for the youBot model: friction-only grasps of a cube and a cylinder.
+add_executable(grasp_physics_test grasp_physics_test.cc)
+target_link_libraries(grasp_physics_test PRIVATE mujoco::mujoco GTest::gtest_main Eigen3::Eigen)
+target_compile_definitions(grasp_physics_test PRIVATE YOUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include(GoogleTest)
+gtest_discover_tests(grasp_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
