@@ -3,8 +3,9 @@
 // progress until it ends. Uses @grpc/grpc-js and loads the .proto files at run time with
 // @grpc/proto-loader, so nothing is generated ahead of time.
 //
-//   node youbot_example.js [--target host:port] [--token T] [--mission explore]
-//                          [--max-duration S] [--timeout S] [--proto-dir DIR]
+//   node youbot_example.js [--target host:port] [--token T]
+//                          [--mission explore|scripted_drive] [--max-duration S]
+//                          [--speed-scale X] [--timeout S] [--proto-dir DIR]
 //
 // Exit codes: 0 the mission succeeded, 1 it failed or was canceled or an RPC failed,
 // 2 bad command-line arguments.
@@ -18,13 +19,20 @@ const protoLoader = require('@grpc/proto-loader');
 const USAGE = `usage: node youbot_example.js [options]
   --target HOST:PORT   server address (default 127.0.0.1:50051)
   --token TOKEN        bearer token, when the server was started with --token
-  --mission KIND       mission to run: explore (default)
-  --max-duration S     sim-time limit for the mission, 0 = none (default 0)
+  --mission KIND       explore (default) or scripted_drive (forward, sideways, turn)
+  --max-duration S     explore: sim-time limit, 0 = none (default 0)
+  --speed-scale X      scripted_drive: scale of every segment's speed, (0, 1] (default 1)
   --timeout S          wall-time limit for the whole run (default 600)
   --proto-dir DIR      folder holding youbot/v1/*.proto (default ../../proto)
   --help               print this text`;
 
 const TERMINAL = new Set(['SUCCEEDED', 'FAILED', 'CANCELED']);
+
+// The missions this example can start: the RPC and its request.
+const MISSIONS = {
+  explore: (options, requestId) => ['Explore', { request_id: requestId, max_duration: options.maxDuration }],
+  scripted_drive: (options, requestId) => ['ScriptedDrive', { request_id: requestId, speed_scale: options.speedScale }],
+};
 
 function parseCommandLine(argv) {
   const { values, positionals } = parseArgs({
@@ -36,6 +44,7 @@ function parseCommandLine(argv) {
       token: { type: 'string', default: '' },
       mission: { type: 'string', default: 'explore' },
       'max-duration': { type: 'string', default: '0' },
+      'speed-scale': { type: 'string', default: '1' },
       timeout: { type: 'string', default: '600' },
       'proto-dir': { type: 'string', default: path.resolve(__dirname, '..', '..', 'proto') },
       help: { type: 'boolean', default: false },
@@ -47,15 +56,18 @@ function parseCommandLine(argv) {
     if (!Number.isFinite(v) || v < 0) throw new Error(`--${name} needs a number >= 0`);
     return v;
   };
-  if (!['explore'].includes(values.mission)) {
-    throw new Error(`--mission: unknown kind "${values.mission}" (known: explore)`);
+  if (!Object.keys(MISSIONS).includes(values.mission)) {
+    throw new Error(`--mission: unknown kind "${values.mission}" (known: ${Object.keys(MISSIONS).join(', ')})`);
   }
+  const speedScale = number('speed-scale');
+  if (speedScale <= 0 || speedScale > 1) throw new Error('--speed-scale must be in (0, 1]');
   return {
     help: values.help,
     target: values.target,
     token: values.token,
     mission: values.mission,
     maxDuration: number('max-duration'),
+    speedScale,
     timeout: number('timeout'),
     protoDir: values['proto-dir'],
   };
@@ -154,8 +166,8 @@ async function run(options) {
     ` mode=${state.localization_mode} estop=${state.emergency_stopped}`);
 
   const requestId = `node-example-${process.pid}-${Date.now()}`;
-  const started = await call(missions, 'Explore',
-    { request_id: requestId, max_duration: options.maxDuration }, session);
+  const [rpc, request] = MISSIONS[options.mission](options, requestId);
+  const started = await call(missions, rpc, request, session);
   console.log(`started ${formatMission(started)}`);
 
   // Ctrl-C and the wall-time limit both cancel the mission, then let the watch end.

@@ -31,6 +31,7 @@ std::span<const FlagSpec> GlobalFlags();
 int RunState(Session&, const Args&);
 int RunStreamState(Session&, const Args&);
 int RunDrive(Session&, const Args&);
+int RunStop(Session&, const Args&);
 int RunArm(Session&, const Args&);
 int RunGripper(Session&, const Args&);
 int RunPan(Session&, const Args&);

@@ -159,14 +159,14 @@ int RunTransfer(Session& session, const Args& args) {
   v1::TransferObjectsRequest request;
   request.set_request_id(args.GetOr("request-id", ""));
   request.set_full_chain(args.Has("full-chain"));
-  if (auto from = args.Get("from")) {
+  if (auto from = args.Get("source")) {
     if (auto kind = TableKindOf(*from)) {
       request.set_source_kind(*kind);
     } else {
       request.set_source_table_id(*from);
     }
   }
-  if (auto to = args.Get("to")) {
+  if (auto to = args.Get("target-table")) {
     if (auto kind = TableKindOf(*to)) {
       request.set_target_kind(*kind);
     } else {
@@ -227,7 +227,16 @@ int RunMissionWait(Session& session, const Args& args) {
 }
 
 int RunMissionCancel(Session& session, const Args& args) {
-  session.Print(CancelMission(session, args.positionals().at(0)), FormatMission);
+  std::string id;
+  if (!args.positionals().empty()) {
+    id = args.positionals()[0];
+  } else {
+    id = Unary(session, "GetState", session.robot(), &v1::RobotService::Stub::GetState,
+               v1::GetStateRequest())
+             .active_mission_id();
+    if (id.empty()) throw std::runtime_error("no mission is running; give its ID");
+  }
+  session.Print(CancelMission(session, id), FormatMission);
   return kExitOk;
 }
 

@@ -96,6 +96,10 @@ int RunDrive(Session& session, const Args& args) {
   return session.interrupts().interrupted() ? kExitInterrupted : kExitOk;
 }
 
+int RunStop(Session& session, const Args&) {
+  return PrintAck(session, SetVelocity(session, 0, 0, 0));
+}
+
 int RunArm(Session& session, const Args& args) {
   const double scale = args.Has("degrees") ? std::numbers::pi / 180.0 : 1.0;
   v1::SetArmJointsRequest request;

@@ -1,6 +1,7 @@
 // Handlers of the SimulationService verbs, and the health check.
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <fstream>
 #include <sstream>
 
@@ -38,17 +39,17 @@ int PrintStatus(Session& session, const v1::SimulationStatus& status) {
 }  // namespace
 
 int RunReset(Session& session, const Args& args) {
-  const int sources = args.Has("seed") + args.Has("scenario") + args.Has("server-scenario") +
+  const int sources = args.Has("seed") + args.Has("scenario") + args.Has("scenario-path") +
                       args.Has("default");
   if (sources > 1) {
-    throw UsageError("reset: give at most one of --seed, --scenario, --server-scenario, --default");
+    throw UsageError("reset: give at most one of --seed, --scenario, --scenario-path, --default");
   }
   v1::ResetRequest request;
   if (args.Has("seed")) {
     request.set_generated_seed(static_cast<uint32_t>(args.Integer("seed", 0, 0, UINT32_MAX)));
   } else if (auto file = args.Get("scenario")) {
     request.set_scenario_json(ReadFile(*file));
-  } else if (auto path = args.Get("server-scenario")) {
+  } else if (auto path = args.Get("scenario-path")) {
     request.set_scenario_path(*path);
   } else if (args.Has("default")) {
     request.set_default_house(true);
@@ -107,8 +108,26 @@ int RunTruth(Session& session, const Args&) {
 int RunHealth(Session& session, const Args& args) {
   grpc::health::v1::HealthCheckRequest request;
   if (!args.positionals().empty()) request.set_service(args.positionals()[0]);
-  auto response = Unary(session, "Health.Check", session.health(),
-                        &grpc::health::v1::Health::Stub::Check, request);
+  // With --wait, retry until SERVING (a server that is still starting says UNAVAILABLE).
+  const double wait = args.Number("wait", 0.0);
+  if (wait < 0 || wait > 3600) throw UsageError("--wait must be in [0, 3600] s");
+  const auto give_up = std::chrono::steady_clock::now() +
+                       std::chrono::milliseconds(static_cast<long long>(wait * 1000));
+  grpc::health::v1::HealthCheckResponse response;
+  while (true) {
+    try {
+      response = Unary(session, "Health.Check", session.health(),
+                       &grpc::health::v1::Health::Stub::Check, request);
+      if (response.status() == grpc::health::v1::HealthCheckResponse::SERVING) break;
+    } catch (const RpcError& error) {
+      if (error.status().error_code() != grpc::StatusCode::UNAVAILABLE ||
+          std::chrono::steady_clock::now() >= give_up) {
+        throw;
+      }
+    }
+    if (std::chrono::steady_clock::now() >= give_up) break;
+    if (session.interrupts().SleepFor(std::chrono::milliseconds(200))) break;
+  }
   session.Print(response, [](const grpc::health::v1::HealthCheckResponse& r) {
     return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r.status());
   });
