@@ -78,6 +78,12 @@ ScenarioResult LoadScenarioFile(const std::string& path);
 // Serialises a scenario to JSON that ParseScenario accepts.
 std::string ScenarioToJson(const Scenario& scenario);
 
+// The folder of bundled scenarios: $YOUBOT_SIM_DIR/scenarios when that variable is set,
+// else the source tree's sim/scenarios.
+std::string ScenariosDir();
+// The default house, sim/scenarios/default_house.json in ScenariosDir().
+std::string DefaultScenarioPath();
+
 }  // namespace youbot::sim
 
 #endif  // YOUBOT_SIM_SCENARIO_SCENARIO_H_
