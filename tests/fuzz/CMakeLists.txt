@@ -43,12 +43,15 @@ ExternalProject_Add(youbot_fuzzers
     -DProtobuf_PROTOC_EXECUTABLE=${Protobuf_PROTOC_EXECUTABLE}
   BUILD_ALWAYS ON
   INSTALL_COMMAND ""
-  BUILD_BYPRODUCTS ${_fuzz_bin}/scenario_fuzzer)
+  BUILD_BYPRODUCTS ${_fuzz_bin}/scenario_fuzzer ${_fuzz_bin}/ws_frame_fuzzer)
 
 # name, max input length in bytes; a target whose code has not landed is left out.
 set(_fuzz_targets)
 if(EXISTS ${PROJECT_SOURCE_DIR}/sim/scenario/scenario.cc)
   list(APPEND _fuzz_targets "scenario\;8192")
+endif()
+if(EXISTS ${PROJECT_SOURCE_DIR}/server/dashboard/static_files.cc)
+  list(APPEND _fuzz_targets "ws_frame\;4096")
 endif()
 foreach(_entry IN LISTS _fuzz_targets)
   list(GET _entry 0 _name)

@@ -31,3 +31,14 @@ if(EXISTS ${YOUBOT_SOURCE_DIR}/sim/scenario/scenario.cc)
     ${YOUBOT_SOURCE_DIR}/sim/scenario/scenario.cc)
   target_link_libraries(scenario_fuzzer PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
 endif()
+
+# (b) WebSocket client frames, as the dashboard gateway reads them.
+if(EXISTS ${YOUBOT_SOURCE_DIR}/server/dashboard/static_files.cc)
+  find_package(Boost 1.74 REQUIRED)
+  find_package(Threads REQUIRED)
+  youbot_fuzzer(ws_frame_fuzzer
+    ws_frame_fuzzer.cc
+    ${YOUBOT_SOURCE_DIR}/server/dashboard/static_files.cc)
+  target_link_libraries(ws_frame_fuzzer PRIVATE Boost::boost nlohmann_json::nlohmann_json
+                        Threads::Threads)
+endif()
