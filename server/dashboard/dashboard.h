@@ -1,0 +1,59 @@
+// Dashboard: the Boost.Beast HTTP + WebSocket gateway, on its own io thread.
+//
+// HTTP serves web/ (and /proto/*.proto), GET /api/status as JSON, and upgrades /ws.
+// Each /ws viewer gets binary DashboardFrames: on connect the SceneModel, the status and
+// the full map; then BodyPoses and RobotState (up to 50 Hz), the map when it changed,
+// the status (4 Hz), mission changes and events. Every viewer has a latest-wins slot per
+// frame kind, so a slow viewer skips frames; one whose write makes no progress for the
+// stall timeout is dropped. The sim thread never waits for viewers: the gateway polls
+// the Hub. Text frames are JSON commands (see commands.h), answered by CommandReply.
+#ifndef YOUBOT_SERVER_DASHBOARD_DASHBOARD_H_
+#define YOUBOT_SERVER_DASHBOARD_DASHBOARD_H_
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "server/missions/mission_runner.h"
+#include "server/runtime/hub.h"
+#include "server/runtime/sim_runner.h"
+
+namespace youbot::server::dashboard {
+
+struct DashboardOptions {
+  std::string bind = "127.0.0.1";
+  int port = 8080;                  // 0 = pick a free port
+  std::string web_root;             // the page's files
+  std::string proto_root;           // served under /proto/
+  std::string token;                // empty = commands need no token
+  std::string default_scenario_path;
+  size_t max_viewers = 128;
+  size_t max_ws_message = 64 * 1024;  // bytes of one text command
+  size_t max_header = 8 * 1024;       // bytes of an HTTP request header
+  size_t max_body = 64 * 1024;        // bytes of an HTTP request body
+  std::chrono::milliseconds stall_timeout{5000};
+  std::chrono::milliseconds frame_period{20};  // poses/state at most 50 Hz
+};
+
+class Dashboard {
+ public:
+  Dashboard(SimRunner& runner, Hub& hub, MissionRunner& missions, DashboardOptions options);
+  ~Dashboard();
+  Dashboard(const Dashboard&) = delete;
+  Dashboard& operator=(const Dashboard&) = delete;
+
+  // Binds and starts the io thread; false with *error when it cannot listen.
+  bool Start(std::string* error);
+  int port() const;
+  // Closes every connection and joins the threads. Idempotent.
+  void Stop();
+
+  struct Impl;  // the io-thread state, in dashboard.cc
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace youbot::server::dashboard
+
+#endif  // YOUBOT_SERVER_DASHBOARD_DASHBOARD_H_
