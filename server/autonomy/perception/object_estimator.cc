@@ -312,7 +312,7 @@ const char* ToString(ObjectPosture posture) {
 }
 
 ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span<const int> indices,
-                              double table_height, const std::optional<Eigen::Vector3d>& viewpoint,
+                              double table_height, std::span<const Eigen::Vector3d> views,
                               const ObjectModelOptions& o) {
   ObjectEstimate e;
   e.indices.assign(indices.begin(), indices.end());
@@ -354,8 +354,8 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
       s.p = Eigen::Vector2d(p.dot(f.u1), p.dot(f.u2));
       const double a = p.dot(f.axis);
       s.cap = lying ? (a < *a_min + o.cap_band || a > *a_max - o.cap_band) : a > *a_max - o.cap_band;
-      if (viewpoint) {
-        const Eigen::Vector3d v = *viewpoint - p;
+      if (!views.empty()) {
+        const Eigen::Vector3d v = views[static_cast<size_t>(i)] - p;
         const Eigen::Vector2d vp(v.dot(f.u1), v.dot(f.u2));
         if (vp.norm() > 1e-6) s.view = vp.normalized();
       }
@@ -499,7 +499,7 @@ namespace {
 // Peels the object whose top is highest out of `indices`: fits one object model to the
 // connected top slice and returns the points inside that model's footprint.
 std::vector<int> PeelTopObject(std::span<const Eigen::Vector3d> points, const std::vector<int>& indices,
-                               double table_height, const std::optional<Eigen::Vector3d>& viewpoint,
+                               double table_height, std::span<const Eigen::Vector3d> views,
                                const ObjectModelOptions& o) {
   const double b = o.base_size;
   const double tau = o.surface_tolerance;
@@ -543,8 +543,8 @@ std::vector<int> PeelTopObject(std::span<const Eigen::Vector3d> points, const st
     for (int i : part) {
       SectionPoint s;
       s.p = points[static_cast<size_t>(i)].head<2>();
-      if (viewpoint) {
-        const Eigen::Vector2d v = viewpoint->head<2>() - s.p;
+      if (!views.empty()) {
+        const Eigen::Vector2d v = views[static_cast<size_t>(i)].head<2>() - s.p;
         if (v.norm() > 1e-6) s.view = v.normalized();
       }
       sec.push_back(s);
@@ -565,19 +565,19 @@ std::vector<int> PeelTopObject(std::span<const Eigen::Vector3d> points, const st
 }
 
 void Decompose(std::span<const Eigen::Vector3d> points, std::vector<int> indices, double table_height,
-               const std::optional<Eigen::Vector3d>& viewpoint, const ObjectModelOptions& o, double tolerance,
+               std::span<const Eigen::Vector3d> views, const ObjectModelOptions& o, double tolerance,
                int depth, std::vector<ObjectEstimate>* out) {
   if (static_cast<int>(indices.size()) < o.min_points || static_cast<int>(out->size()) >= o.max_objects_per_cluster) {
     return;
   }
-  ObjectEstimate whole = EstimateObject(points, indices, table_height, viewpoint, o);
+  ObjectEstimate whole = EstimateObject(points, indices, table_height, views, o);
   if (whole.single || depth >= o.max_objects_per_cluster || static_cast<int>(indices.size()) < 2 * o.min_points) {
     whole.from_merged = depth > 0;
     out->push_back(std::move(whole));
     return;
   }
-  const std::vector<int> members = PeelTopObject(points, indices, table_height, viewpoint, o);
-  ObjectEstimate e = EstimateObject(points, members, table_height, viewpoint, o);
+  const std::vector<int> members = PeelTopObject(points, indices, table_height, views, o);
+  ObjectEstimate e = EstimateObject(points, members, table_height, views, o);
   e.from_merged = true;
   out->push_back(std::move(e));
   std::vector<int> rest;
@@ -592,14 +592,14 @@ void Decompose(std::span<const Eigen::Vector3d> points, std::vector<int> indices
     part.reserve(c.size());
     for (int k : c) part.push_back(rest[static_cast<size_t>(k)]);
     std::sort(part.begin(), part.end());
-    Decompose(points, std::move(part), table_height, viewpoint, o, tolerance, depth + 1, out);
+    Decompose(points, std::move(part), table_height, views, o, tolerance, depth + 1, out);
   }
 }
 
 }  // namespace
 
 std::vector<ObjectEstimate> SegmentCluster(std::span<const Eigen::Vector3d> points, std::span<const int> indices,
-                                           double table_height, const std::optional<Eigen::Vector3d>& viewpoint,
+                                           double table_height, std::span<const Eigen::Vector3d> views,
                                            const ObjectModelOptions& o) {
   std::vector<ObjectEstimate> out;
   std::vector<int> sorted(indices.begin(), indices.end());
@@ -608,9 +608,9 @@ std::vector<ObjectEstimate> SegmentCluster(std::span<const Eigen::Vector3d> poin
   sub.reserve(sorted.size());
   for (int i : sorted) sub.push_back(points[static_cast<size_t>(i)]);
   const double tolerance = std::clamp(2.5 * MedianNeighbourSpacing(sub, 0.03), 0.01, 0.03);
-  Decompose(points, std::move(sorted), table_height, viewpoint, o, tolerance, 0, &out);
+  Decompose(points, std::move(sorted), table_height, views, o, tolerance, 0, &out);
   if (out.empty()) {
-    out.push_back(EstimateObject(points, indices, table_height, viewpoint, o));
+    out.push_back(EstimateObject(points, indices, table_height, views, o));
   }
   return out;
 }

@@ -71,16 +71,17 @@ struct ObjectEstimate {
   std::vector<int> indices;       // into the point array given
 };
 
-// Estimates one object from its points (a cluster). `viewpoint` is the sensor position
-// (map frame) that saw most of the points; it disambiguates which faces are visible.
+// Estimates one object from its points (a cluster). `views` is empty or holds, for every
+// point, the position of the sensor that saw it (map frame); it tells which faces of a
+// model can have been visible.
 ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span<const int> indices,
-                              double table_height, const std::optional<Eigen::Vector3d>& viewpoint,
+                              double table_height, std::span<const Eigen::Vector3d> views,
                               const ObjectModelOptions& options = {});
 
 // Estimates every object of a cluster: one, or several when the cluster is not a single
 // object (then each result has from_merged = true).
 std::vector<ObjectEstimate> SegmentCluster(std::span<const Eigen::Vector3d> points, std::span<const int> indices,
-                                           double table_height, const std::optional<Eigen::Vector3d>& viewpoint,
+                                           double table_height, std::span<const Eigen::Vector3d> views,
                                            const ObjectModelOptions& options = {});
 
 // Smallest xy distance between the outlines of two estimated objects (negative when they

@@ -45,7 +45,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectModelOptions, base_size, m
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TableClassifierOptions, min_object_points, touch_gap,
                                                 gap_softness, tilt_threshold, tilt_softness, merge_softness)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TableAnalysisOptions, table, cluster, object, classify,
-                                                min_above_top, max_above_top, edge_margin)
+                                                min_above_top, max_above_top, edge_margin, fragment_points)
 
 }  // namespace youbot::autonomy::perception
 

@@ -2,12 +2,46 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+#include <span>
 
 namespace youbot::autonomy::perception {
 namespace {
 
 double Logistic(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+// A sparse view can split one object: rows on a top face seen at a grazing angle lie
+// farther from the front faces than the cluster tolerance. A small object estimate that
+// touches a bigger one is merged into it when the union is still one object in the same
+// posture.
+void AbsorbFragments(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> views,
+                     double table_height, const TableAnalysisOptions& o, std::vector<ObjectEstimate>* objects) {
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    std::vector<size_t> order(objects->size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return (*objects)[a].points < (*objects)[b].points; });
+    for (size_t fi : order) {
+      const ObjectEstimate& frag = (*objects)[fi];
+      if (frag.points > o.fragment_points) continue;
+      for (size_t j = 0; j < objects->size() && !changed; ++j) {
+        const ObjectEstimate& big = (*objects)[j];
+        if (j == fi || big.points < frag.points) continue;
+        if (FootprintGap(frag, big, o.object) > o.object.base_size / 2) continue;
+        std::vector<int> uni = big.indices;
+        uni.insert(uni.end(), frag.indices.begin(), frag.indices.end());
+        std::sort(uni.begin(), uni.end());
+        ObjectEstimate merged = EstimateObject(points, uni, table_height, views, o.object);
+        if (!merged.single || merged.posture != big.posture) continue;
+        merged.from_merged = big.from_merged;
+        (*objects)[j] = std::move(merged);
+        objects->erase(objects->begin() + static_cast<std::ptrdiff_t>(fi));
+        changed = true;
+      }
+      if (changed) break;
+    }
+  }
+}
 
 }  // namespace
 
@@ -97,34 +131,33 @@ TableAnalysis AnalyzeTable(const MapCloud& cloud, const Eigen::Vector2d& prior, 
   }
   const Eigen::Vector2d c = a.table.circle.center;
   const double h = a.table.top_height;
-  std::vector<int> sources;
+  std::vector<Eigen::Vector3d> views;
+  bool views_known = true;
   for (size_t i = 0; i < cloud.points.size(); ++i) {
     const Eigen::Vector3d& p = cloud.points[i];
     if (p.z() < h + o.min_above_top || p.z() > h + o.max_above_top) continue;
     if ((p.head<2>() - c).norm() > a.table.circle.radius + o.edge_margin) continue;
     a.object_points.push_back(p);
-    sources.push_back(i < cloud.source.size() ? cloud.source[i] : -1);
+    const int src = i < cloud.source.size() ? cloud.source[i] : -1;
+    if (src >= 0 && src < static_cast<int>(cloud.viewpoints.size())) {
+      views.push_back(cloud.viewpoints[static_cast<size_t>(src)]);
+    } else {
+      views_known = false;
+      views.push_back(Eigen::Vector3d::Zero());
+    }
   }
+  if (!views_known) views.clear();
   a.cluster_tolerance = ClusterTolerance(a.object_points, o.cluster);
   const auto clusters = EuclideanClusters(a.object_points, a.cluster_tolerance, o.classify.min_object_points);
   int merged = 0;
   for (const auto& cl : clusters) {
-    std::map<int, int> votes;
-    for (int i : cl) ++votes[sources[static_cast<size_t>(i)]];
-    std::optional<Eigen::Vector3d> view;
-    int best = 0;
-    for (const auto& [src, n] : votes) {
-      if (src >= 0 && src < static_cast<int>(cloud.viewpoints.size()) && n > best) {
-        best = n;
-        view = cloud.viewpoints[static_cast<size_t>(src)];
-      }
-    }
-    auto objs = SegmentCluster(a.object_points, cl, h, view, o.object);
+    auto objs = SegmentCluster(a.object_points, cl, h, views, o.object);
     if (objs.size() > 1 || (objs.size() == 1 && objs[0].from_merged)) ++merged;
     for (auto& e : objs) {
       if (e.points >= o.object.min_points) a.objects.push_back(std::move(e));
     }
   }
+  AbsorbFragments(a.object_points, views, h, o, &a.objects);
   a.classification = ClassifyTable(a.objects, static_cast<int>(clusters.size()), merged, o.classify, o.object);
   a.ok = true;
   return a;

@@ -71,6 +71,7 @@ struct TableAnalysisOptions {
   double min_above_top = 0.008;   // m, object points start this far above the top
   double max_above_top = 0.16;    // m
   double edge_margin = 0.005;     // m beyond the table radius still counted as on it
+  int fragment_points = 40;       // estimates this small may be parts of a neighbour
 };
 
 struct TableAnalysis {
