@@ -20,10 +20,11 @@
       <joint limited="false" damping="0" armature="0"/>
       <site group="1" size="0.01" rgba="1 0 0 1"/>
       <!-- Geoms that touch the world (walls, tables, objects, floor) but never the robot
-           itself: contype bit 2 is matched by no robot conaffinity; conaffinity bit 1 is
-           matched by world geoms with the default contype=1. -->
+           itself: contype bit 2 is in no robot conaffinity. conaffinity 5 = bit 1 (world geoms
+           with the default contype=1) + bit 4 (world geoms meant to touch the robot only,
+           e.g. a table's side when objects stand on a separate top; see README). -->
       <default class="youbot_collision">
-        <geom contype="2" conaffinity="1"/>
+        <geom contype="2" conaffinity="5"/>
       </default>
       <!-- Finger pads: high sliding friction plus torsional friction (condim 4); priority=1
            makes pad contacts use these values whatever the object's. solref is in the direct
@@ -32,14 +33,16 @@
            stays stable at the 2 ms step (damping 1000 diverges). Tuned by measurement, see
            README.md. -->
       <default class="youbot_pad">
-        <geom contype="2" conaffinity="1" condim="4" friction="1.5 0.02 0.001" priority="1"
+        <geom contype="2" conaffinity="5" condim="4" friction="1.5 0.02 0.001" priority="1"
               solref="-5000 -500" solimp="0.9 0.95 0.001" rgba="0.15 0.15 0.15 1"/>
       </default>
       <default class="youbot_wheel">
         <joint type="hinge" axis="0 1 0" damping="0.001" armature="0.001"/>
       </default>
+      <!-- Arm joints: armature ~ reflected rotor inertia; damping (integrated implicitly by
+           MuJoCo's Euler step) caps the unloaded speed near effort/damping, 1.6-2.4 rad/s. -->
       <default class="youbot_arm_joint">
-        <joint type="hinge" limited="true" damping="0.1"/>
+        <joint type="hinge" limited="true"/>
       </default>
     </default>
   </default>
@@ -146,7 +149,7 @@
            turn about +y, so positive j2/j3/j4 lean the arm forward (+x). -->
       <body name="arm_link_1" pos="0.167 0 0.226">
         <joint name="arm_j1" class="youbot_arm_joint" axis="0 0 1" range="-2.94961 2.94961"
-               armature="0.2"/>
+               armature="0.2" damping="6"/>
         <inertial pos="0.01 0 0" mass="1.2" diaginertia="0.003 0.003 0.003"/>
         <geom name="arm_link1_turret" type="cylinder" size="0.055 0.02" pos="0 0 -0.006"
               rgba="0.62 0.62 0.64 1"/>
@@ -157,7 +160,7 @@
 
         <body name="arm_link_2" pos="0.033 0 0.019">
           <joint name="arm_j2" class="youbot_arm_joint" axis="0 1 0" range="-1.13446 1.5708"
-                 armature="0.2"/>
+                 armature="0.2" damping="6"/>
           <inertial pos="0 0 0.0775" mass="0.8" diaginertia="0.0018 0.0018 0.0005"/>
           <geom name="arm_link2" type="box" size="0.028 0.034 0.0775" pos="0 0 0.0775"
                 rgba="0.68 0.68 0.7 1"/>
@@ -166,7 +169,7 @@
 
           <body name="arm_link_3" pos="0 0 0.155">
             <joint name="arm_j3" class="youbot_arm_joint" axis="0 1 0" range="-2.54818 2.63545"
-                   armature="0.1"/>
+                   armature="0.1" damping="4"/>
             <inertial pos="0 0 0.0675" mass="0.6" diaginertia="0.001 0.001 0.0003"/>
             <geom name="arm_link3" type="box" size="0.024 0.03 0.0675" pos="0 0 0.0675"
                   rgba="0.68 0.68 0.7 1"/>
@@ -175,7 +178,7 @@
 
             <body name="arm_link_4" pos="0 0 0.135">
               <joint name="arm_j4" class="youbot_arm_joint" axis="0 1 0" range="-1.78896 1.78896"
-                     armature="0.05"/>
+                     armature="0.05" damping="1.3"/>
               <inertial pos="0 0 0.065" mass="0.5" diaginertia="0.0008 0.0008 0.0002"/>
               <geom name="arm_link4" type="box" size="0.022 0.026 0.05" pos="0 0 0.05"
                     rgba="0.68 0.68 0.7 1"/>
@@ -186,7 +189,7 @@
                    along the palm's y axis; each finger's position is measured from closed. -->
               <body name="gripper_palm" pos="-0.002 0 0.130">
                 <joint name="arm_j5" class="youbot_arm_joint" axis="0 0 1"
-                       range="-2.92343 2.92343" armature="0.01"/>
+                       range="-2.92343 2.92343" armature="0.01" damping="0.6"/>
                 <inertial pos="0 0 0.015" mass="0.3" diaginertia="0.0004 0.0002 0.0004"/>
                 <geom name="gripper_wrist" type="cylinder" size="0.026 0.003" pos="0 0 0.003"
                       rgba="0.45 0.45 0.47 1"/>
