@@ -42,6 +42,7 @@ bool ServerApp::Start(std::string* error) {
   grpc_options.token = config_.token;
   grpc_options.default_scenario_path = config_.default_scenario_path;
   grpc_options.scenario_roots = config_.scenario_roots;
+  grpc_options.max_streams = config_.max_streams;
   grpc_ = std::make_unique<api::GrpcServer>(*runner_, hub_, missions_, grpc_options);
   if (!grpc_->Start(error)) {
     Stop();

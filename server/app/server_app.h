@@ -32,6 +32,7 @@ struct ServerConfig {
   std::string default_scenario_path;         // ResetRequest.default_house
   std::vector<std::string> scenario_roots;
   double deadman_timeout = 0.5;              // s of wall time
+  int max_streams = 64;                      // open gRPC streams/waits at once
 };
 
 class ServerApp {

@@ -12,4 +12,4 @@ endforeach()
 # The facade the server codes against (autonomy.h).
 add_library(youbot_autonomy autonomy.cc)
 target_link_libraries(youbot_autonomy PUBLIC youbot_robot_io
-  PRIVATE youbot_autonomy_localization youbot_autonomy_mapping)
+  PRIVATE youbot_autonomy_localization youbot_autonomy_mapping youbot_autonomy_missions)

@@ -1,82 +1,176 @@
 #include "server/autonomy/autonomy.h"
 
 #include <chrono>
+#include <cmath>
+#include <stdexcept>
 
+#include "server/autonomy/autonomy_options.h"
+#include "server/autonomy/control/safety_layer.h"
 #include "server/autonomy/localization/localizer.h"
+#include "server/autonomy/localization/pose_2d.h"
 #include "server/autonomy/mapping/mapper.h"
+#include "server/autonomy/missions/explore_behavior.h"
 
 namespace youbot::autonomy {
 
 struct Autonomy::Impl {
-  explicit Impl(LocalizationMode mode) : mode(mode), localizer(mode) {}
+  Impl(LocalizationMode mode, const AutonomyOptions& options)
+      : options(options), localizer(mode, options.localization), mapper(options.mapping), safety(options.safety) {}
 
-  LocalizationMode mode;
+  AutonomyOptions options;
   localization::Localizer localizer;
   mapping::Mapper mapper;
+  control::SafetyLayer safety;
+  std::unique_ptr<missions::ExploreBehavior> explore;
   BehaviorStatus status;
-  bool exploring = false;
+  BaseVelocity previous;
+  std::optional<Eigen::Vector2d> lidar_ahead;
   double observe_ms = 0.0;
   double last_tick_ms = 0.0;
   double time = 0.0;
+  double last_act_time = -1.0;
+  uint64_t plan_epoch = 0;
+  uint64_t seen_plan_version = 0;
+  std::vector<double> no_times;
 };
 
 namespace {
+
 using Clock = std::chrono::steady_clock;
+
 double MillisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
+
+AutonomyOptions ParseOptions(const std::string& text) {
+  if (text.empty()) return {};
+  try {
+    return nlohmann::json::parse(text).get<AutonomyOptions>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(std::string("autonomy options: ") + e.what());
+  }
+}
+
+// The end of the lidar ray that points straight ahead of the base, map frame.
+std::optional<Eigen::Vector2d> StraightAhead(const LidarScan& scan, const Eigen::Vector3d& pose) {
+  if (scan.ranges.empty() || scan.angle_increment <= 0.0) return std::nullopt;
+  const long i = std::lround((-scan.mount.z() - scan.angle_min) / scan.angle_increment);
+  if (i < 0 || i >= static_cast<long>(scan.ranges.size())) return std::nullopt;
+  double r = scan.ranges[i];
+  if (!std::isfinite(r) || r > scan.range_max) r = scan.range_max;
+  const double a = scan.mount.z() + scan.angle_min + i * scan.angle_increment;
+  const Eigen::Vector2d laser(scan.mount.x() + r * std::cos(a), scan.mount.y() + r * std::sin(a));
+  return localization::TransformPoint(pose, laser);
+}
+
 }  // namespace
 
-Autonomy::Autonomy(LocalizationMode mode) : impl_(std::make_unique<Impl>(mode)) {}
+Autonomy::Autonomy(LocalizationMode mode) : impl_(std::make_unique<Impl>(mode, AutonomyOptions{})) {}
+Autonomy::Autonomy(LocalizationMode mode, const std::string& options_json)
+    : impl_(std::make_unique<Impl>(mode, ParseOptions(options_json))) {}
 Autonomy::~Autonomy() = default;
 
 void Autonomy::Observe(const SensorFrame& sensors) {
   const auto start = Clock::now();
-  impl_->time = sensors.time;
-  impl_->localizer.Update(sensors);
-  const Eigen::Vector3d& pose = impl_->localizer.estimate().pose;
-  impl_->mapper.ClearFootprint(pose);
-  if (sensors.scan) impl_->mapper.Insert(*sensors.scan, pose);
-  impl_->observe_ms = MillisecondsSince(start);
+  Impl& s = *impl_;
+  s.time = sensors.time;
+  s.localizer.Update(sensors);
+  const Eigen::Vector3d& pose = s.localizer.estimate().pose;
+  s.mapper.ClearFootprint(pose);
+  if (sensors.scan) {
+    s.mapper.Insert(*sensors.scan, pose);
+    s.safety.AddScan(*sensors.scan, pose, sensors.time);
+    s.lidar_ahead = StraightAhead(*sensors.scan, pose);
+  }
+  s.observe_ms = MillisecondsSince(start);
 }
 
 CommandFrame Autonomy::Act(const SensorFrame& sensors) {
   const auto start = Clock::now();
+  Impl& s = *impl_;
   CommandFrame command;
-  impl_->last_tick_ms = impl_->observe_ms + MillisecondsSince(start);
+  const PoseEstimate& estimate = s.localizer.estimate();
+  const double dt = s.last_act_time >= 0.0 && sensors.time > s.last_act_time
+                        ? std::min(0.2, sensors.time - s.last_act_time)
+                        : s.options.control_period;
+  s.last_act_time = sensors.time;
+  if (s.explore && s.explore->status().state == BehaviorState::kRunning) {
+    missions::ExploreTickInput input;
+    input.time = sensors.time;
+    input.pose = estimate.pose;
+    const double c = std::cos(estimate.pose.z());
+    const double sn = std::sin(estimate.pose.z());
+    input.velocity = {c * estimate.velocity.forward - sn * estimate.velocity.lateral,
+                      sn * estimate.velocity.forward + c * estimate.velocity.lateral};
+    input.lidar_ahead = s.lidar_ahead;
+    input.previous = s.previous;
+    input.dt = dt;
+    command.base = s.explore->Tick(input, s.mapper, s.safety, s.localizer.odometry().distance_travelled());
+    s.status = s.explore->status();
+    command.base = s.safety.Limit(command.base, estimate.pose);
+  }
+  if (s.explore && s.explore->plan_version() != s.seen_plan_version) {
+    s.seen_plan_version = s.explore->plan_version();
+    ++s.plan_epoch;
+  }
+  s.previous = command.base;
+  s.last_tick_ms = s.observe_ms + MillisecondsSince(start);
   return command;
 }
 
 const PoseEstimate& Autonomy::pose() const { return impl_->localizer.estimate(); }
 
 MapView Autonomy::map() const {
+  const Impl& s = *impl_;
   MapView view;
-  const auto& grid = impl_->mapper.grid();
-  view.version = grid.version();
-  view.stamp = impl_->time;
+  const auto& grid = s.mapper.grid();
+  view.version = map_version();
+  view.stamp = s.time;
   view.resolution = grid.geometry().resolution;
   view.width = grid.geometry().width;
   view.height = grid.geometry().height;
   view.origin = grid.geometry().origin;
   view.cells = grid.ToOccupancy();
+  if (s.explore) {
+    view.path = s.explore->path();
+    for (const auto& f : s.explore->frontiers()) view.frontiers.emplace_back(f.centroid, f.size());
+    if (s.explore->goal()) {
+      view.has_goal = true;
+      view.goal = *s.explore->goal();
+    }
+  }
   return view;
 }
 
-uint64_t Autonomy::map_version() const { return impl_->mapper.grid().version(); }
+uint64_t Autonomy::map_version() const { return impl_->mapper.grid().version() + impl_->plan_epoch; }
 
 void Autonomy::StartExplore(const ExploreOptions& options) {
-  impl_->status = BehaviorStatus{};
-  impl_->status.state = BehaviorState::kRunning;
-  impl_->status.phase = "exploring";
-  impl_->status.started = impl_->time;
+  Impl& s = *impl_;
+  if (s.explore) s.explore->Cancel();
+  s.explore = std::make_unique<missions::ExploreBehavior>(s.options.explore, options, s.time,
+                                                          s.localizer.odometry().distance_travelled());
+  s.seen_plan_version = s.explore->plan_version();
+  ++s.plan_epoch;
+  s.status = s.explore->status();
 }
 
 void Autonomy::Cancel() {
-  if (impl_->status.state == BehaviorState::kRunning) impl_->status.state = BehaviorState::kCanceled;
+  Impl& s = *impl_;
+  if (s.explore) {
+    s.explore->Cancel();
+    s.status = s.explore->status();
+  }
+  s.previous = BaseVelocity{};
 }
 
 const BehaviorStatus& Autonomy::status() const { return impl_->status; }
 
 double Autonomy::last_tick_ms() const { return impl_->last_tick_ms; }
+
+const std::vector<double>& Autonomy::planning_times_ms() const {
+  return impl_->explore ? impl_->explore->planning_ms() : impl_->no_times;
+}
+
+std::optional<Eigen::Vector3d> Autonomy::map_in_world() const { return impl_->localizer.map_in_world(); }
 
 }  // namespace youbot::autonomy

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,9 @@ struct ExploreOptions {
 class Autonomy {
  public:
   explicit Autonomy(LocalizationMode mode);
+  // With tuning options as JSON (see server/autonomy/README.md, AutonomyOptions); absent
+  // fields keep their defaults. Throws std::invalid_argument on a malformed document.
+  Autonomy(LocalizationMode mode, const std::string& options_json);
   ~Autonomy();
   Autonomy(const Autonomy&) = delete;
   Autonomy& operator=(const Autonomy&) = delete;
@@ -88,6 +92,12 @@ class Autonomy {
 
   // Compute time of the last Observe()+Act() pair, ms of wall time.
   double last_tick_ms() const;
+
+  // Wall time (ms) of every global plan of the current (or last) behaviour.
+  const std::vector<double>& planning_times_ms() const;
+  // The map frame's pose in the world frame, when GPS gave it at the first Observe
+  // (for evaluation against ground truth).
+  std::optional<Eigen::Vector3d> map_in_world() const;
 
  private:
   struct Impl;

@@ -501,6 +501,16 @@ grpc::Status SimRunner::CancelMission(const std::string& id, v1::Mission* out) {
   return st;
 }
 
+grpc::Status SimRunner::WithWorld(std::function<void(sim::World&)> fn) {
+  return Call(
+      [this, fn = std::move(fn)] {
+        if (!world_) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no world yet");
+        fn(*world_);
+        return grpc::Status::OK;
+      },
+      options_.command_timeout);
+}
+
 std::optional<sim::Scenario> SimRunner::CurrentScenario() {
   auto scenario = std::make_shared<sim::Scenario>();
   grpc::Status st = Call(

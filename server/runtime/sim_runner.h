@@ -103,6 +103,9 @@ class SimRunner {
   // The scenario of the current world (a copy, taken through the mailbox).
   std::optional<sim::Scenario> CurrentScenario();
 
+  // Runs `fn` on the sim thread with the World, for tests (e.g. to provoke divergence).
+  grpc::Status WithWorld(std::function<void(sim::World&)> fn);
+
   Hub& hub() { return hub_; }
   MissionRunner& missions() { return missions_; }
 

@@ -345,6 +345,69 @@ bool NestingTooDeep(const std::string& text) {
   return false;
 }
 
+// Re-parses a document that failed, following the path of keys and indices, to say where
+// and why it failed (e.g. "walls[1].thickness: number overflow parsing '1e400'").
+std::string DescribeSyntaxError(const std::string& text) {
+  struct Frame {
+    bool array = false;
+    long index = -1;
+    std::string key;
+  };
+  std::vector<Frame> stack;
+  const auto path = [&stack]() {
+    std::string p;
+    for (size_t i = 0; i < stack.size(); ++i) {
+      const Frame& f = stack[i];
+      if (f.array) {
+        // The innermost array fails on the element after the last one completed.
+        const long index = i + 1 == stack.size() ? f.index + 1 : f.index;
+        if (index >= 0) p += "[" + std::to_string(index) + "]";
+      } else if (!f.key.empty()) {
+        p += (p.empty() ? "" : ".") + f.key;
+      }
+    }
+    return p.empty() ? std::string("(document)") : p;
+  };
+  const auto element = [&stack]() {
+    if (!stack.empty() && stack.back().array) ++stack.back().index;
+  };
+  json::parser_callback_t track = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        element();
+        stack.push_back(Frame{});
+        break;
+      case json::parse_event_t::array_start:
+        element();
+        stack.push_back(Frame{true, -1, {}});
+        break;
+      case json::parse_event_t::key:
+        if (!stack.empty()) stack.back().key = parsed.is_string() ? parsed.get<std::string>() : "";
+        break;
+      case json::parse_event_t::value:
+        element();
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!stack.empty()) stack.pop_back();
+        break;
+    }
+    return true;
+  };
+  try {
+    const json parsed = json::parse(text, track);
+    (void)parsed;
+  } catch (const json::parse_error& e) {
+    return path() + ": not valid JSON (byte " + std::to_string(e.byte) + ")";
+  } catch (const json::exception& e) {
+    std::string what = e.what();
+    const size_t close = what.find("] ");
+    if (close != std::string::npos) what = what.substr(close + 2);
+    return path() + ": " + what;
+  }
+  return "(document): not valid JSON";
+}
+
 json Vec(const auto& v) {
   json a = json::array();
   for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
@@ -370,14 +433,7 @@ ScenarioResult ParseScenario(const std::string& json_text) {
     }
     json doc = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
     if (doc.is_discarded()) {
-      // Re-parse with exceptions only to get the position of the syntax error.
-      try {
-        const json strict = json::parse(json_text);
-        (void)strict;
-        result.error = "(document): not valid JSON";
-      } catch (const json::parse_error& e) {
-        result.error = "(document): not valid JSON: byte " + std::to_string(e.byte);
-      }
+      result.error = DescribeSyntaxError(json_text);
       return result;
     }
     result.scenario = ParseDocument(doc);

@@ -93,6 +93,12 @@ OccupancyTruth ComputeOccupancyTruth(const Scenario& s, double resolution, doubl
   for (int x = 0; x < g.width; ++x) blocked[g.Index(x, 0)] = blocked[g.Index(x, g.height - 1)] = 1;
   for (int y = 0; y < g.height; ++y) blocked[g.Index(0, y)] = blocked[g.Index(g.width - 1, y)] = 1;
 
+  g.traversable.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    g.traversable[i] = !blocked[i];
+    g.traversable_count += g.traversable[i];
+  }
+
   int sx = 0, sy = 0;
   if (!g.CellOf(s.robot_start.head<2>(), &sx, &sy) || blocked[g.Index(sx, sy)]) return g;
   std::vector<Eigen::Vector2i> stack{{sx, sy}};

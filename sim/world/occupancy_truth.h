@@ -2,8 +2,9 @@
 // area the robot can reach from its start, for scoring exploration coverage.
 //
 // A cell is occupied when any wall box or table disc comes within half a cell of its
-// centre. `reachable` holds the cells the robot's centre can reach from the start: free
-// cells at least robot_radius from every occupied cell, 8-connected to the start cell.
+// centre. `traversable` holds the cells the robot's centre may occupy: free cells at least
+// robot_radius from every occupied cell (and off the grid's rim). `reachable` holds the
+// traversable cells 8-connected to the start cell.
 // `reachable_free` is the free area the robot's disc sweeps from there: every free cell
 // within robot_radius of a reachable cell. Coverage is scored against reachable_free.
 #ifndef YOUBOT_SIM_WORLD_OCCUPANCY_TRUTH_H_
@@ -26,9 +27,11 @@ struct OccupancyTruth {
   int height = 0;                                    // cells along y
   // Row-major from the origin (index = y * width + x), 1 = set.
   std::vector<uint8_t> occupied;
+  std::vector<uint8_t> traversable;
   std::vector<uint8_t> reachable;
   std::vector<uint8_t> reachable_free;
   size_t occupied_count = 0;
+  size_t traversable_count = 0;
   size_t reachable_count = 0;
   size_t reachable_free_count = 0;
 

@@ -91,6 +91,7 @@ struct World::Impl {
     bool asleep = false;
     double still = 0.0;  // s at rest
     Eigen::Matrix<double, 7, 1> rest = Eigen::Matrix<double, 7, 1>::Zero();
+    Eigen::Matrix<double, 7, 1> anchor = Eigen::Matrix<double, 7, 1>::Zero();  // pose at the start of the rest
   };
   std::vector<Sleeper> sleepers;
   bool sleeping_enabled = true;
@@ -239,8 +240,11 @@ struct World::Impl {
 
   static constexpr double kWakeDistance = 1.5;    // m from the robot's centre to an object
   static constexpr double kSleepDistance = 1.8;   // m, with hysteresis
-  static constexpr double kRestSpeed = 2e-3;      // m/s and rad/s
-  static constexpr double kRestTime = 0.3;        // s at rest before sleeping
+  // At rest: moved less than kRestMotion (m, and rad) over kRestTime. Resting contacts
+  // with MuJoCo's convex collider vibrate at a few mm/s without going anywhere, so rest is
+  // judged by displacement, not velocity.
+  static constexpr double kRestMotion = 1e-3;
+  static constexpr double kRestTime = 0.5;        // s
   static constexpr double kGroupDistance = 1.0;   // m: objects this close sleep and wake together
 
   void SetAsleep(Sleeper& o, bool asleep) {
@@ -252,6 +256,7 @@ struct World::Impl {
       if (asleep) o.rest[k] = data->qpos[o.qpos + k];
     }
     for (int k = 0; k < 6; ++k) data->qvel[o.dof + k] = 0.0;
+    for (int k = 0; k < 7; ++k) o.anchor[k] = data->qpos[o.qpos + k];
     o.still = 0.0;
   }
 
@@ -297,14 +302,26 @@ struct World::Impl {
         for (int k = 0; k < 7; ++k) data->qpos[o.qpos + k] = o.rest[k];
         for (int k = 0; k < 6; ++k) data->qvel[o.dof + k] = 0.0;
         wake = wake || (ObjectXy(o) - robot).norm() < kWakeDistance;
-      } else {
-        const Eigen::Map<const Eigen::Matrix<double, 6, 1>> v(data->qvel + o.dof);
-        o.still = v.cwiseAbs().maxCoeff() < kRestSpeed ? o.still + kPhysicsStep : 0.0;
       }
     }
-    // A moving object near a sleeping one wakes it too.
+    const bool tick = --sleep_check_countdown <= 0;
+    if (tick) {
+      sleep_check_countdown = kStepsPerTick;
+      for (Sleeper& o : sleepers) {
+        if (o.asleep) continue;
+        const Eigen::Map<const Eigen::Matrix<double, 7, 1>> q(data->qpos + o.qpos);
+        const Eigen::Quaterniond a(o.anchor[3], o.anchor[4], o.anchor[5], o.anchor[6]), b(q[3], q[4], q[5], q[6]);
+        if ((q.head<3>() - o.anchor.head<3>()).norm() < kRestMotion && a.angularDistance(b) < kRestMotion) {
+          o.still += kControlPeriod;
+        } else {
+          o.still = 0.0;
+          o.anchor = q;
+        }
+      }
+    }
+    // A moving object near a sleeping one wakes it too (checked once per tick).
     for (const Sleeper& a : sleepers) {
-      if (a.asleep || a.still > 0.0) continue;
+      if (!tick || a.asleep || a.still > 0.0) continue;
       for (const Sleeper& b : sleepers) {
         wake = wake || (b.asleep && (ObjectXy(a) - ObjectXy(b)).norm() < 0.3);
       }
@@ -324,8 +341,7 @@ struct World::Impl {
         if (sleepers[i].asleep && wake_group[static_cast<size_t>(group[i])]) SetAsleep(sleepers[i], false);
       }
     }
-    if (--sleep_check_countdown > 0) return;
-    sleep_check_countdown = kStepsPerTick;
+    if (!tick) return;
     const std::vector<int> group = Groups();
     std::vector<char> can_sleep(sleepers.size(), 1);
     for (size_t i = 0; i < sleepers.size(); ++i) {

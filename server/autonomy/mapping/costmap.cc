@@ -88,19 +88,51 @@ void InflationCostmap::Rebuild(const LogOddsGrid& grid) {
   ++version_;
 }
 
-void InflationCostmap::Update(const LogOddsGrid& grid, const CellBox& obstacle_changes, const CellBox& state_changes) {
+void InflationCostmap::Update(const LogOddsGrid& grid, const ObstacleChanges& obstacle_changes,
+                              const CellBox& state_changes) {
   if (grid.geometry_version() != grid_geometry_version_ || !(grid.geometry() == geometry_)) {
     Rebuild(grid);
     return;
   }
   if (obstacle_changes.empty() && state_changes.empty()) return;
   const int radius = static_cast<int>(std::ceil(options_.inflation_radius / geometry_.resolution));
-  CellBox cost_box = state_changes;
-  if (!obstacle_changes.empty()) {
-    const CellBox affected = obstacle_changes.Grown(radius).Clipped(geometry_.width, geometry_.height);
-    RecomputeDistances(grid, affected);
-    cost_box.Extend(affected);
+  if (kernel_.empty()) {
+    for (int dy = -radius; dy <= radius; ++dy) {
+      for (int dx = -radius; dx <= radius; ++dx) {
+        const float d = static_cast<float>(std::hypot(dx, dy) * geometry_.resolution);
+        if (d < options_.inflation_radius) kernel_.push_back({dx, dy, d});
+      }
+    }
   }
+  constexpr int kTile = 8;
+  std::vector<int64_t> tiles;
+  for (int i : obstacle_changes.removed) {
+    if (grid.IsOccupied(i)) continue;
+    const Eigen::Vector2i c = geometry_.CellOf(i);
+    tiles.push_back((static_cast<int64_t>(c.y() / kTile) << 32) | (c.x() / kTile));
+  }
+  std::sort(tiles.begin(), tiles.end());
+  tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
+  for (int64_t t : tiles) {
+    const Eigen::Vector2i lo(static_cast<int>(t & 0xffffffff) * kTile, static_cast<int>(t >> 32) * kTile);
+    const CellBox tile{lo, lo.array() + (kTile - 1)};
+    RecomputeDistances(grid, tile.Grown(radius).Clipped(geometry_.width, geometry_.height));
+  }
+  for (int i : obstacle_changes.added) {
+    if (!grid.IsOccupied(i)) continue;
+    const Eigen::Vector2i c = geometry_.CellOf(i);
+    const bool inside = c.x() >= radius && c.y() >= radius && c.x() + radius < geometry_.width &&
+                        c.y() + radius < geometry_.height;
+    for (const KernelCell& k : kernel_) {
+      const int x = c.x() + k.dx;
+      const int y = c.y() + k.dy;
+      if (!inside && (x < 0 || y < 0 || x >= geometry_.width || y >= geometry_.height)) continue;
+      float& d = distance_[y * geometry_.width + x];
+      d = std::min(d, k.distance);
+    }
+  }
+  CellBox cost_box = state_changes;
+  if (!obstacle_changes.box.empty()) cost_box.Extend(obstacle_changes.box.Grown(radius));
   RecomputeCosts(grid, cost_box.Clipped(geometry_.width, geometry_.height));
   ++version_;
 }

@@ -13,9 +13,12 @@
 // lethal_radius and circumscribed_radius the base may not turn freely (kCircumscribed
 // and above marks it).
 //
-// Update() recomputes only the changed region: distances in the obstacle-change box
-// grown by the inflation radius (reading obstacles a further radius out), and the
-// unknown flags in the state-change box. Growth of the grid recomputes all.
+// Update() works on the changed region only. A new obstacle cell stamps its distance
+// disc (radius inflation_radius) into the distance field, a min per cell; a removed one
+// makes the distance transform rerun around it: in each 8 x 8 tile holding removals,
+// grown by the radius (reading obstacles a further radius out). Costs are then recomputed in the box
+// of all changes grown by the radius and in the state-change box. Growth of the grid
+// recomputes all.
 #ifndef YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
 #define YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
 
@@ -32,8 +35,8 @@ namespace youbot::autonomy::mapping {
 struct CostmapOptions {
   double lethal_radius = 0.25;         // m, robot centre to obstacle cell centre
   double circumscribed_radius = 0.36;  // m, turning in place is safe beyond this
-  double inflation_radius = 1.0;       // m, costs fall to 0 here
-  double cost_scaling_factor = 4.0;    // 1/m
+  double inflation_radius = 0.8;       // m, costs fall to 0 here
+  double cost_scaling_factor = 4.5;    // 1/m
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CostmapOptions, lethal_radius, circumscribed_radius,
                                                 inflation_radius, cost_scaling_factor)
@@ -49,7 +52,7 @@ class InflationCostmap {
 
   // Brings the costmap up to date with `grid`, given the boxes of cells whose obstacle
   // status and whose state changed since the last call.
-  void Update(const LogOddsGrid& grid, const CellBox& obstacle_changes, const CellBox& state_changes);
+  void Update(const LogOddsGrid& grid, const ObstacleChanges& obstacle_changes, const CellBox& state_changes);
   // Recomputes everything.
   void Rebuild(const LogOddsGrid& grid);
 
@@ -81,6 +84,11 @@ class InflationCostmap {
   std::vector<uint8_t> cost_;
   uint8_t circumscribed_cost_ = 0;
   std::vector<uint8_t> cost_lut_;  // by distance in mm
+  struct KernelCell {
+    int dx, dy;
+    float distance;
+  };
+  std::vector<KernelCell> kernel_;  // the disc of radius inflation_radius, in cells
   uint64_t version_ = 0;
   // Scratch for the distance transform.
   std::vector<double> f_, d_, z_, column_;

@@ -11,7 +11,7 @@ Mapper::Mapper(const MapperOptions& options)
 }
 
 void Mapper::SyncCostmap() {
-  const CellBox obstacles = grid_.TakeObstacleChanges();
+  const ObstacleChanges obstacles = grid_.TakeObstacleChanges();
   const CellBox states = grid_.TakeStateChanges();
   if (grid_.geometry_version() != synced_geometry_) {
     costmap_.Rebuild(grid_);

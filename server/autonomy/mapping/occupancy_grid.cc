@@ -18,9 +18,10 @@ LogOddsGrid::LogOddsGrid(const OccupancyGridOptions& options) : options_(options
   }
 }
 
-uint8_t LogOddsGrid::StateOf(float log_odds, bool observed) const {
-  if (!observed) return static_cast<uint8_t>(CellState::kUnknown);
-  return static_cast<uint8_t>(log_odds > options_.occupied_log_odds ? CellState::kOccupied : CellState::kFree);
+uint8_t LogOddsGrid::StateOf(float log_odds, uint8_t before) const {
+  const bool was_occupied = before == static_cast<uint8_t>(CellState::kOccupied);
+  const bool occupied = was_occupied ? log_odds >= options_.release_log_odds : log_odds > options_.occupied_log_odds;
+  return static_cast<uint8_t>(occupied ? CellState::kOccupied : CellState::kFree);
 }
 
 bool LogOddsGrid::EnsureContains(const Eigen::Vector2d& min, const Eigen::Vector2d& max) {
@@ -64,7 +65,7 @@ bool LogOddsGrid::EnsureContains(const Eigen::Vector2d& min, const Eigen::Vector
   geometry_ = grown;
   log_odds_ = std::move(log_odds);
   state_ = std::move(state);
-  obstacle_changes_ = CellBox{};
+  obstacle_changes_ = ObstacleChanges{};
   state_changes_ = CellBox{};
   ++version_;
   ++geometry_version_;
@@ -76,13 +77,16 @@ void LogOddsGrid::Update(int index, float delta) {
   const float value = std::clamp(log_odds_[index] + delta, static_cast<float>(options_.clamp_min),
                                  static_cast<float>(options_.clamp_max));
   log_odds_[index] = value;
-  const uint8_t after = StateOf(value, true);
+  const uint8_t after = StateOf(value, before);
   if (after == before) return;
   state_[index] = after;
   const Eigen::Vector2i cell = geometry_.CellOf(index);
   state_changes_.Extend(cell);
   constexpr uint8_t kOccupied = static_cast<uint8_t>(CellState::kOccupied);
-  if ((before == kOccupied) != (after == kOccupied)) obstacle_changes_.Extend(cell);
+  if ((before == kOccupied) != (after == kOccupied)) {
+    (after == kOccupied ? obstacle_changes_.added : obstacle_changes_.removed).push_back(index);
+    obstacle_changes_.box.Extend(cell);
+  }
   constexpr uint8_t kFree = static_cast<uint8_t>(CellState::kFree);
   free_cells_ += (after == kFree) - (before == kFree);
   ++version_;
@@ -102,7 +106,7 @@ std::vector<int8_t> LogOddsGrid::ToOccupancy() const {
   return cells;
 }
 
-CellBox LogOddsGrid::TakeObstacleChanges() { return std::exchange(obstacle_changes_, CellBox{}); }
+ObstacleChanges LogOddsGrid::TakeObstacleChanges() { return std::exchange(obstacle_changes_, ObstacleChanges{}); }
 CellBox LogOddsGrid::TakeStateChanges() { return std::exchange(state_changes_, CellBox{}); }
 
 }  // namespace youbot::autonomy::mapping

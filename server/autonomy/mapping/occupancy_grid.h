@@ -2,8 +2,9 @@
 //
 // Cells start unknown. Each update adds a log-odds increment (positive for a hit,
 // negative for a miss) and clamps the sum, so a cell can always change its mind in a
-// bounded number of observations. A cell is occupied when its log-odds exceeds
-// `occupied_log_odds`, free when it was observed and is not occupied.
+// bounded number of observations. A cell becomes occupied when its log-odds exceeds
+// `occupied_log_odds` and stays so until it falls below `release_log_odds` (so walls
+// seen at grazing angles do not flicker); an observed cell that is not occupied is free.
 //
 // The grid grows in steps of `growth_margin` when asked to contain a region it does not
 // cover; the old cells keep their place in the map frame (the origin moves by whole cells).
@@ -30,11 +31,20 @@ struct OccupancyGridOptions {
   double max_extent = 80.0;          // m, the grid never grows wider or taller than this
   double clamp_min = -2.0;           // log-odds
   double clamp_max = 3.5;            // log-odds
-  double occupied_log_odds = 0.0;    // occupied above this
+  double occupied_log_odds = 0.0;    // a cell becomes occupied above this
+  double release_log_odds = -0.6;    // and stops being occupied below this (hysteresis)
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OccupancyGridOptions, resolution, initial_half_extent,
                                                 growth_margin, max_extent, clamp_min, clamp_max,
-                                                occupied_log_odds)
+                                                occupied_log_odds, release_log_odds)
+
+// Cells that became occupied or stopped being occupied, and the box around them.
+struct ObstacleChanges {
+  std::vector<int> added;
+  std::vector<int> removed;
+  CellBox box;
+  bool empty() const { return added.empty() && removed.empty(); }
+};
 
 enum class CellState : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
 
@@ -64,7 +74,7 @@ class LogOddsGrid {
   std::vector<int8_t> ToOccupancy() const;
 
   // Cells whose occupied/not-occupied status changed since the last TakeObstacleChanges.
-  CellBox TakeObstacleChanges();
+  ObstacleChanges TakeObstacleChanges();
   // Cells whose state changed in any way since the last TakeStateChanges.
   CellBox TakeStateChanges();
   // The number of free cells.
@@ -75,13 +85,13 @@ class LogOddsGrid {
   uint64_t geometry_version() const { return geometry_version_; }
 
  private:
-  uint8_t StateOf(float log_odds, bool observed) const;
+  uint8_t StateOf(float log_odds, uint8_t before) const;
 
   OccupancyGridOptions options_;
   GridGeometry geometry_;
   std::vector<float> log_odds_;
   std::vector<uint8_t> state_;
-  CellBox obstacle_changes_;
+  ObstacleChanges obstacle_changes_;
   CellBox state_changes_;
   int free_cells_ = 0;
   uint64_t version_ = 0;

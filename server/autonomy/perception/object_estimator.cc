@@ -68,6 +68,7 @@ struct SectionPoint {
   Eigen::Vector2d p;
   bool cap = false;
   Eigen::Vector2d view = Eigen::Vector2d::Zero();
+  double axial = 0.0;  // coordinate along the object's axis
 };
 
 struct SectionModel {
@@ -287,6 +288,139 @@ double SolveTilt(double footprint_long, double height, double base) {
   return 0.5 * (lo + hi);
 }
 
+
+struct Fit {
+  Frame frame;
+  std::vector<SectionPoint> section;
+  SectionModel square, circle;
+  double a_min = 0, a_max = 0;
+  const SectionModel& Best() const { return square.cost <= circle.cost ? square : circle; }
+};
+
+// Horizontal shift of the section model per metre of height, between the lower and the
+// upper half of an upright object's side points: ~0 standing, tan(tilt) leaning. Model
+// centres (not centroids) make it insensitive to which faces each half shows.
+std::optional<Eigen::Vector2d> SectionDrift(const std::vector<SectionPoint>& section, bool box, double half,
+                                            double tau) {
+  std::vector<double> z;
+  for (const auto& s : section) {
+    if (!s.cap) z.push_back(s.axial);
+  }
+  if (z.size() < 16) return std::nullopt;
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  const double mid = z[z.size() / 2];
+  std::vector<SectionPoint> lo, hi;
+  double z_lo = 0, z_hi = 0;
+  for (const auto& s : section) {
+    if (s.cap) continue;
+    if (s.axial < mid) {
+      lo.push_back(s);
+      z_lo += s.axial;
+    } else {
+      hi.push_back(s);
+      z_hi += s.axial;
+    }
+  }
+  if (lo.size() < 8 || hi.size() < 8) return std::nullopt;
+  z_lo /= static_cast<double>(lo.size());
+  z_hi /= static_cast<double>(hi.size());
+  if (z_hi - z_lo < 0.015) return std::nullopt;
+  const SectionModel a = box ? FitSquare(lo, half, tau) : FitCircle(lo, half, tau);
+  const SectionModel b = box ? FitSquare(hi, half, tau) : FitCircle(hi, half, tau);
+  if (!a.ok || !b.ok) return std::nullopt;
+  return Eigen::Vector2d((b.center - a.center) / (z_hi - z_lo));
+}
+
+// A lying object: the axis is horizontal and the section (across the axis, in the
+// vertical plane) rests on the table: a square on a face or a circle on its side, centred
+// one half-base above the top. The axis yaw and the section's lateral position are
+// searched; the yaw that best explains the points wins.
+Fit FitLying(std::span<const Eigen::Vector3d> points, std::span<const int> indices, double table_height,
+             std::span<const Eigen::Vector3d> views, double yaw_guess, const ObjectModelOptions& o) {
+  const double half = o.base_size / 2, tau = o.surface_tolerance;
+  const double zc = table_height + half;
+  const auto build = [&](double yaw, Fit* f) {
+    const Eigen::Vector3d axis(std::cos(yaw), std::sin(yaw), 0.0);
+    f->frame.axis = axis;
+    f->frame.u1 = Eigen::Vector3d(-axis.y(), axis.x(), 0.0);
+    f->frame.u2 = Eigen::Vector3d::UnitZ();
+    f->a_min = std::numeric_limits<double>::infinity();
+    f->a_max = -f->a_min;
+    for (int i : indices) {
+      const double a = points[static_cast<size_t>(i)].dot(axis);
+      f->a_min = std::min(f->a_min, a);
+      f->a_max = std::max(f->a_max, a);
+    }
+    f->section.clear();
+    for (int i : indices) {
+      const Eigen::Vector3d& p = points[static_cast<size_t>(i)];
+      if (p.z() < table_height + o.bottom_margin) continue;
+      SectionPoint s;
+      s.p = Eigen::Vector2d(p.dot(f->frame.u1), p.z());
+      s.axial = p.dot(axis);
+      s.cap = s.axial < f->a_min + o.cap_band || s.axial > f->a_max - o.cap_band;
+      if (!views.empty()) {
+        const Eigen::Vector3d v = views[static_cast<size_t>(i)] - p;
+        const Eigen::Vector2d vp(v.dot(f->frame.u1), v.z());
+        if (vp.norm() > 1e-6) s.view = vp.normalized();
+      }
+      f->section.push_back(s);
+    }
+  };
+  // 1-D search of the lateral centre for one model.
+  const auto best_t = [&](const std::vector<SectionPoint>& sec, bool box, SectionModel* out) {
+    double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
+    for (const auto& s : sec) {
+      t_lo = std::min(t_lo, s.p.x());
+      t_hi = std::max(t_hi, s.p.x());
+    }
+    SectionModel best;
+    for (double t = t_lo - half; t <= t_hi + half; t += 0.001) {
+      SectionModel m;
+      const Eigen::Vector2d c(t, zc);
+      Evaluate(sec, tau, [&](const SectionPoint& s) {
+        return box ? SquareResidual(s, c, 0.0, half, tau) : CircleResidual(s, c, half, tau);
+      }, &m);
+      if (m.cost < best.cost) {
+        best = m;
+        best.ok = true;
+        best.center = c;
+      }
+    }
+    *out = best;
+  };
+  const auto score = [&](double yaw, Fit* f) {
+    build(yaw, f);
+    best_t(f->section, true, &f->square);
+    best_t(f->section, false, &f->circle);
+    return std::min(f->square.cost, f->circle.cost);
+  };
+  Fit best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  double best_yaw = yaw_guess;
+  for (int k = 0; k < 36; ++k) {
+    const double yaw = yaw_guess + k * kPi / 36;
+    Fit f;
+    const double c = score(yaw, &f);
+    if (c < best_cost) {
+      best_cost = c;
+      best = std::move(f);
+      best_yaw = yaw;
+    }
+  }
+  const double coarse = best_yaw;
+  for (double d = -2.5; d <= 2.5; d += 0.5) {
+    const double yaw = coarse + d * kPi / 180;
+    Fit f;
+    const double c = score(yaw, &f);
+    if (c < best_cost) {
+      best_cost = c;
+      best = std::move(f);
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 const char* ToString(ObjectShape shape) {
@@ -353,6 +487,7 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
       SectionPoint s;
       s.p = Eigen::Vector2d(p.dot(f.u1), p.dot(f.u2));
       const double a = p.dot(f.axis);
+      s.axial = a;
       s.cap = lying ? (a < *a_min + o.cap_band || a > *a_max - o.cap_band) : a > *a_max - o.cap_band;
       if (!views.empty()) {
         const Eigen::Vector3d v = views[static_cast<size_t>(i)] - p;
@@ -363,13 +498,6 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
     }
     return section;
   };
-  struct Fit {
-    Frame frame;
-    std::vector<SectionPoint> section;
-    SectionModel square, circle;
-    double a_min = 0, a_max = 0;
-    const SectionModel& Best() const { return square.cost <= circle.cost ? square : circle; }
-  };
   const auto fit = [&](const Frame& f, bool lying) {
     Fit r;
     r.frame = f;
@@ -379,16 +507,20 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
     return r;
   };
 
-  // Posture: standing when the height is an object height and an upright model explains
-  // the points; lying when the height is about one base; tilted otherwise.
+  // Posture: standing when the height is an object height, an upright model explains the
+  // points and the section does not drift with height; lying when the height is about one
+  // base; tilted otherwise.
   const Eigen::Vector3d dir(std::cos(fp.yaw), std::sin(fp.yaw), 0.0);
   Fit chosen;
+  std::optional<Eigen::Vector2d> drift;  // horizontal section shift per metre of height
   if (e.height < o.min_height - o.height_tolerance) {
     e.posture = ObjectPosture::kLying;
   } else {
     chosen = fit(Frame{}, false);
+    drift = SectionDrift(chosen.section, chosen.square.cost <= chosen.circle.cost, b / 2, o.surface_tolerance);
+    const bool leaning = drift && drift->norm() > std::tan(o.max_standing_tilt);
     const bool upright = chosen.Best().inlier_fraction >= o.min_inlier_fraction &&
-                         fp.long_side <= b * std::sqrt(2.0) + o.footprint_tolerance;
+                         fp.long_side <= b * std::sqrt(2.0) + o.footprint_tolerance && !leaning;
     if (upright) {
       e.posture = ObjectPosture::kStanding;
     } else if (e.height <= b + o.height_tolerance) {
@@ -399,25 +531,28 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
   }
   if (e.posture == ObjectPosture::kLying) {
     e.tilt = kPi / 2;
-    Frame f;
-    f.axis = dir;
-    f.u1 = Eigen::Vector3d(-dir.y(), dir.x(), 0.0);
-    f.u2 = Eigen::Vector3d::UnitZ();
-    chosen = fit(f, true);
+    chosen = FitLying(points, indices, table_height, views, fp.yaw, o);
   } else if (e.posture == ObjectPosture::kTilted) {
-    e.tilt = SolveTilt(fp.long_side, e.height, b);
-    // Lean direction: the way the top goes (z grows along it).
-    double cov = 0.0;
-    for (int i : indices) {
-      const Eigen::Vector3d d = points[static_cast<size_t>(i)] - e.centroid;
-      cov += d.z() * d.dot(dir);
+    Eigen::Vector3d lean;
+    if (drift && drift->norm() > std::tan(o.max_standing_tilt) / 2) {
+      e.tilt = std::atan(drift->norm());
+      lean = Eigen::Vector3d(drift->x(), drift->y(), 0.0).normalized();
+    } else {
+      e.tilt = SolveTilt(fp.long_side, e.height, b);
+      // Lean direction: the way the top goes (z grows along it).
+      double cov = 0.0;
+      for (int i : indices) {
+        const Eigen::Vector3d d = points[static_cast<size_t>(i)] - e.centroid;
+        cov += d.z() * d.dot(dir);
+      }
+      lean = cov >= 0 ? dir : Eigen::Vector3d(-dir);
     }
-    const Eigen::Vector3d lean = cov >= 0 ? dir : Eigen::Vector3d(-dir);
     Frame f;
     f.axis = (std::sin(e.tilt) * lean + std::cos(e.tilt) * Eigen::Vector3d::UnitZ()).normalized();
     f.u1 = Eigen::Vector3d::UnitZ().cross(lean).normalized();
     f.u2 = f.axis.cross(f.u1).normalized();
     chosen = fit(f, false);
+    e.footprint_yaw = Wrap(std::atan2(lean.y(), lean.x()), kPi);
   }
   e.axis = chosen.frame.axis;
   const SectionModel& sq = chosen.square;
@@ -449,11 +584,12 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
     const double a_mid = 0.5 * (chosen.a_min + chosen.a_max);
     e.center = sc.x() * f.u1 + sc.y() * f.u2 + a_mid * f.axis;
     e.length = chosen.a_max - chosen.a_min;
-    e.yaw = Wrap(fp.yaw, kPi);
+    e.yaw = Wrap(std::atan2(f.axis.y(), f.axis.x()), kPi);
+    e.footprint_yaw = e.yaw;
   } else {
     e.center = Eigen::Vector3d(fp.center.x(), fp.center.y(), table_height + e.height / 2);
     e.length = std::cos(e.tilt) > 1e-3 ? (e.height - b * std::sin(e.tilt)) / std::cos(e.tilt) : e.height;
-    e.yaw = Wrap(fp.yaw, kPi);
+    e.yaw = e.footprint_yaw;
   }
 
   // Heights are measured to the highest point. When the top face is not seen (the sensor
@@ -554,7 +690,7 @@ std::vector<int> PeelTopObject(std::span<const Eigen::Vector3d> points, const st
     const bool box = sq.cost <= ci.cost;
     const double margin = 0.5 * tau;
     for (int i : indices) {
-      const SectionPoint s{points[static_cast<size_t>(i)].head<2>(), true, Eigen::Vector2d::Zero()};
+      const SectionPoint s{points[static_cast<size_t>(i)].head<2>(), true, Eigen::Vector2d::Zero(), 0.0};
       const double r = box ? SquareResidual(s, sq.center, sq.yaw, b / 2, tau) : CircleResidual(s, ci.center, b / 2, tau);
       if (r <= margin) members.push_back(i);
     }

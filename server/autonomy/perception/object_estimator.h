@@ -44,6 +44,7 @@ struct ObjectModelOptions {
   double cap_band = 0.006;            // m; points this close to the top (or axial ends) are cap points
   double bottom_margin = 0.012;       // m above the table top ignored (contact, table noise)
   double min_inlier_fraction = 0.7;   // a single object's best model explains at least this
+  double max_standing_tilt = 0.17;    // rad (10 deg); more section drift per height is tilted
   double slice_depth = 0.015;         // m, top slice used when peeling merged clusters
   int min_points = 8;
   int max_objects_per_cluster = 12;

@@ -1,11 +1,13 @@
 #include "server/autonomy/perception/table_classifier.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
 
+#include "server/autonomy/perception/perception_json.h"
 #include "tests/unit/perception/synthetic_depth.h"
 
 namespace youbot::autonomy::perception {
@@ -16,9 +18,9 @@ using testing::FacingPose;
 using testing::Lying;
 using testing::RenderDepth;
 using testing::Scene;
+using testing::SceneObject;
 using testing::Standing;
 
-// Scans from `views` robot poses, each at the given pans, stitched in the map frame.
 MapCloud Look(const Scene& scene, const std::vector<Eigen::Vector3d>& poses, const std::vector<double>& pans,
               const CameraOptions& cam = {}) {
   std::vector<PosedCloud> clouds;
@@ -33,50 +35,280 @@ MapCloud Look(const Scene& scene, const std::vector<Eigen::Vector3d>& poses, con
   return StitchClouds(clouds);
 }
 
-void Print(const TableAnalysis& a) {
-  std::printf("table c=(%.4f %.4f) r=%.4f free=(%.4f %.4f) h=%.4f side=%d edge=%d top=%d cover=%.2f tol=%.4f\n",
-              a.table.circle.center.x(), a.table.circle.center.y(), a.table.circle.radius, a.table.free_center.x(),
-              a.table.free_center.y(), a.table.top_height, a.table.side_points, a.table.edge_points,
-              a.table.top_points, a.table.arc_coverage, a.cluster_tolerance);
-  for (const auto& e : a.objects) {
-    std::printf("  obj c=(%.4f %.4f %.4f) h=%.4f len=%.3f fp=(%.3f %.3f) yaw=%.3f %s(%.2f box %.4f cyl %.4f inl %.2f) %s tilt=%.2f single=%d merged=%d n=%d\n",
-                e.center.x(), e.center.y(), e.center.z(), e.height, e.length, e.footprint.x(), e.footprint.y(), e.yaw,
-                ToString(e.shape), e.shape_confidence, e.box_rms, e.cylinder_rms, e.inlier_fraction,
-                ToString(e.posture), e.tilt, e.single, e.from_merged, e.points);
-  }
-  std::printf("  kind %s conf %.2f (%s) gap %.3f merged %d\n", ToString(a.classification.kind), a.classification.confidence,
-              a.classification.reason.c_str(), a.classification.evidence.min_gap, a.classification.evidence.merged_clusters);
+double AngleDiff(double a, double b, double period) {
+  double d = std::fmod(a - b, period);
+  if (d < -period / 2) d += period;
+  if (d >= period / 2) d -= period;
+  return std::abs(d);
 }
 
-TEST(TableAnalysis, Explore) {
-  Scene easy;
-  easy.table_center = {2.0, 1.0};
-  easy.objects = {Standing(false, 2.1, 1.1, 0.1, 0.3), Standing(true, 1.9, 0.85, 0.07),
-                  Standing(false, 1.85, 1.2, 0.12, -0.6)};
-  Scene packed;
-  packed.table_center = {2.0, 1.0};
-  packed.objects = {Standing(false, 2.0, 1.0, 0.1, 0.0), Standing(true, 2.052, 1.0, 0.08),
-                    Standing(false, 2.0, 1.052, 0.06, 0.0), Standing(true, 1.948, 0.99, 0.11)};
-  Scene lying;
-  lying.table_center = {2.0, 1.0};
-  lying.objects = {Standing(false, 2.0, 1.0, 0.1, 0.2), Lying(true, 2.0, 1.087, 0.12, 0.2 + M_PI / 2),
-                   Standing(true, 1.95, 0.95, 0.07)};
-  Scene lean;
-  lean.table_center = {2.0, 1.0};
-  lean.objects = {Standing(false, 2.0, 1.0, 0.11, 0.0)};
-  lean.objects.push_back(testing::Leaning(false, lean.objects[0], M_PI / 2, 0.08, 0.6));
-  Scene apart_lying;
-  apart_lying.table_center = {2.0, 1.0};
-  apart_lying.objects = {Lying(false, 2.1, 1.0, 0.1, 0.4), Standing(true, 1.9, 1.0, 0.09)};
-  for (const Scene* sc : {&easy, &packed, &lying, &lean, &apart_lying}) {
-    for (double bearing : {0.4, 2.5}) {
-      const auto pose = FacingPose(sc->table_center, 1.0, bearing);
-      const MapCloud cloud = Look(*sc, {pose}, {0.0});
-      const TableAnalysis a = AnalyzeTable(cloud, sc->table_center + Eigen::Vector2d(0.04, -0.03));
+Scene At(std::vector<SceneObject> objects, Eigen::Vector2d c = {2.0, 1.0}) {
+  Scene s;
+  s.table_center = c;
+  s.objects = std::move(objects);
+  return s;
+}
+
+const ObjectEstimate* Nearest(const TableAnalysis& a, const Eigen::Vector2d& p) {
+  const ObjectEstimate* best = nullptr;
+  for (const auto& e : a.objects) {
+    if (!best || (e.center.head<2>() - p).norm() < (best->center.head<2>() - p).norm()) best = &e;
+  }
+  return best;
+}
+
+TEST(TableAnalysis, HandPickedScenesFromTwoSides) {
+  const SceneObject support = Standing(false, 2.0, 1.0, 0.11, 0.0);
+  struct Named {
+    const char* name;
+    Scene scene;
+    TableKind kind;
+  };
+  const std::vector<Named> cases = {
+      {"empty", At({}), TableKind::kEmpty},
+      {"easy", At({Standing(false, 2.1, 1.1, 0.1, 0.3), Standing(true, 1.9, 0.85, 0.07), Standing(false, 1.85, 1.2, 0.12, -0.6)}),
+       TableKind::kEasy},
+      {"packed", At({Standing(false, 2.0, 1.0, 0.1, 0.0), Standing(true, 2.052, 1.0, 0.08), Standing(false, 2.0, 1.052, 0.06, 0.0),
+                     Standing(true, 1.948, 0.99, 0.11)}),
+       TableKind::kHard},
+      {"lying next to others", At({Standing(false, 2.0, 1.0, 0.1, 0.2), Lying(true, 2.0, 1.087, 0.12, 0.2 + M_PI / 2),
+                                   Standing(true, 1.95, 0.95, 0.07)}),
+       TableKind::kHard},
+      {"leaning", At({support, testing::Leaning(false, support, M_PI / 2, 0.08, 0.6)}), TableKind::kHard},
+      {"lying apart", At({Lying(false, 2.1, 1.0, 0.1, 0.4), Standing(true, 1.9, 1.0, 0.09)}), TableKind::kHard},
+      {"single standing", At({Standing(true, 2.05, 0.95, 0.06)}), TableKind::kEasy},
+  };
+  for (const Named& c : cases) {
+    for (double bearing : {0.4, 2.5, -1.9}) {
+      const MapCloud cloud = Look(c.scene, {FacingPose(c.scene.table_center, 1.0, bearing)}, {0.0});
+      const TableAnalysis a = AnalyzeTable(cloud, c.scene.table_center + Eigen::Vector2d(0.04, -0.03));
       ASSERT_TRUE(a.ok) << a.failure;
-      Print(a);
+      EXPECT_EQ(a.classification.kind, c.kind) << c.name << " from " << bearing << ": " << a.classification.reason;
+      EXPECT_GT(a.classification.confidence, 0.6) << c.name;
     }
   }
+}
+
+TEST(TableAnalysis, EmptyTableWithSpeckleStaysEmpty) {
+  const Scene s = At({});
+  MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, 0.3)}, {0.0});
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-0.3, 0.3), z(0.2, 0.3);
+  for (int i = 0; i < 10; ++i) {  // isolated spurious returns above the top
+    cloud.points.emplace_back(s.table_center.x() + u(rng), s.table_center.y() + u(rng), z(rng));
+    cloud.source.push_back(0);
+  }
+  const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+  ASSERT_TRUE(a.ok);
+  EXPECT_EQ(a.classification.kind, TableKind::kEmpty);
+  EXPECT_TRUE(a.objects.empty());
+}
+
+TEST(TableTop, CenterRadiusHeightWithOffsetPrior) {
+  for (double bearing : {0.0, 1.3, -2.2}) {
+    for (double distance : {0.9, 1.2, 1.6}) {
+      const Scene s = At({Standing(false, 2.05, 1.05, 0.1)});
+      const MapCloud cloud = Look(s, {FacingPose(s.table_center, distance, bearing)}, {0.0});
+      const TableTopEstimate t = EstimateTableTop(cloud.points, s.table_center + Eigen::Vector2d(-0.09, 0.08));
+      ASSERT_TRUE(t.ok) << t.failure;
+      EXPECT_LT((t.circle.center - s.table_center).norm(), 0.005) << bearing << " " << distance;
+      EXPECT_NEAR(t.circle.radius, 0.40, 0.006);
+      EXPECT_NEAR(t.top_height, 0.185, 0.002);
+      EXPECT_GT(t.side_points, 100);
+    }
+  }
+}
+
+TEST(TableTop, NarrowViewFromTheEdgeUsesTheTopBoundary) {
+  // At pi/8 from 0.6 m off the edge the side wall is below the view: only the top is seen,
+  // and only pans to both sides cover the outline.
+  const Scene s = At({});
+  CameraOptions cam;
+  cam.view_angle = M_PI / 8;
+  const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, 0.7)}, {-0.35, 0.0, 0.35}, cam);
+  const TableTopEstimate t = EstimateTableTop(cloud.points, s.table_center + Eigen::Vector2d(0.05, 0.05));
+  ASSERT_TRUE(t.ok) << t.failure;
+  std::printf("pi/8 top-only: centre error %.1f mm, radius %.4f, side %d edge %d\n",
+              1e3 * (t.circle.center - s.table_center).norm(), t.circle.radius, t.side_points, t.edge_points);
+  EXPECT_LT((t.circle.center - s.table_center).norm(), 0.02);
+}
+
+TEST(TableTop, FailsCleanlyWithoutATable) {
+  Scene s = At({});
+  s.has_table = false;
+  const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, 0.0)}, {0.0});
+  const TableTopEstimate t = EstimateTableTop(cloud.points, s.table_center);
+  EXPECT_FALSE(t.ok);
+  EXPECT_FALSE(t.failure.empty());
+  const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+  EXPECT_FALSE(a.ok);
+}
+
+TEST(Stitch, PansAndPosesLandInTheMapFrame) {
+  const Scene s = At({Standing(false, 2.0, 1.0, 0.12)});
+  const Eigen::Vector3d pose = FacingPose(s.table_center, 1.0, 0.5);
+  // The same object from three pans and a second pose: its top points agree in the map.
+  const MapCloud cloud = Look(s, {pose, FacingPose(s.table_center, 1.3, -0.4)}, {-0.3, 0.0, 0.3});
+  ASSERT_EQ(cloud.viewpoints.size(), 6u);
+  ASSERT_EQ(cloud.points.size(), cloud.source.size());
+  int object_points = 0;
+  for (const auto& p : cloud.points) {
+    if (p.z() > 0.2 && p.z() < 0.31) {
+      ++object_points;
+      EXPECT_LT((p.head<2>() - s.table_center).norm(), 0.05) << p.transpose();
+    }
+  }
+  EXPECT_GT(object_points, 200);
+  // Viewpoints are the lens positions in the map frame.
+  const Eigen::Vector3d lens = BaseToMap(pose, Eigen::Vector3d(-0.2 + 0.034 * std::cos(-0.3), 0.034 * std::sin(-0.3), 0.305));
+  EXPECT_LT((cloud.viewpoints[0] - lens).norm(), 1e-6);
+  // Round trip of the frame helpers.
+  const Eigen::Vector3d p(0.4, -0.2, 0.3);
+  EXPECT_LT((MapToBase(pose, BaseToMap(pose, p)) - p).norm(), 1e-12);
+}
+
+TEST(Stitch, FiltersRangeRobotAndVoxels) {
+  PosedCloud pc;
+  pc.cloud.sensor_origin = {-0.2, 0, 0.3};
+  pc.cloud.points = {{0.1f, 0.0f, 0.1f},        // on the robot
+                     {1.0f, -0.002f, 0.203f},   // kept
+                     {1.004f, -0.006f, 0.205f}, // same 1 cm voxel in the map
+                     {5.5f, 0.0f, 0.3f},     // beyond range
+                     {std::nanf(""), 0.0f, 0.0f}};
+  pc.robot_pose = {1.0, 2.0, M_PI / 2};
+  const MapCloud a = StitchClouds(std::span<const PosedCloud>(&pc, 1));
+  ASSERT_EQ(a.points.size(), 2u);
+  EXPECT_NEAR(a.points[0].x(), 1.002, 1e-6);
+  EXPECT_NEAR(a.points[0].y(), 3.0, 1e-6);
+  StitchOptions o;
+  o.voxel = 0.01;
+  const MapCloud b = StitchClouds(std::span<const PosedCloud>(&pc, 1), o);
+  EXPECT_EQ(b.points.size(), 1u);
+}
+
+TEST(ObjectEstimation, LyingObjectsAxisLengthAndShape) {
+  int right_shape = 0, n = 0;
+  for (bool cylinder : {false, true}) {
+    for (double yaw : {0.0, 0.5, 1.2, -0.8}) {
+      for (double bearing : {0.3, 2.0}) {
+        const Scene s = At({Lying(cylinder, 2.02, 0.97, 0.1, yaw)});
+        const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, bearing)}, {0.0});
+        const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+        ASSERT_TRUE(a.ok);
+        ASSERT_EQ(a.objects.size(), 1u);
+        const ObjectEstimate& e = a.objects[0];
+        EXPECT_EQ(e.posture, ObjectPosture::kLying);
+        EXPECT_NEAR(e.height, 0.05, 0.006);
+        // Axis along yaw + pi/2; when seen along its axis the length is foreshortened.
+        const double axis = yaw + M_PI / 2;
+        const double along_view = std::abs(std::cos(axis - bearing));
+        if (along_view < 0.8) {
+          EXPECT_LT(AngleDiff(e.yaw, axis, M_PI), 0.15) << cylinder << " " << yaw << " " << bearing;
+          EXPECT_NEAR(e.length, 0.1, 0.015);
+          EXPECT_LT((e.center.head<2>() - Eigen::Vector2d(2.02, 0.97)).norm(), 0.012);
+          ++n;
+          right_shape += (e.shape == ObjectShape::kCylinder) == cylinder;
+        }
+        EXPECT_EQ(a.classification.kind, TableKind::kHard);
+      }
+    }
+  }
+  std::printf("lying objects: shape right %d/%d\n", right_shape, n);
+  EXPECT_GE(right_shape, n * 3 / 4);
+}
+
+TEST(ObjectEstimation, TiltedObjectIsFlagged) {
+  // A box held at 30 degrees (as if leaning on something not seen).
+  SceneObject o = Standing(false, 2.0, 1.0, 0.1, 0.0);
+  o.rotation = testing::Rpy(0, 0.52, 0.3);
+  o.position.z() = 0.185 + 0.025 * std::sin(0.52) + 0.05 * std::cos(0.52);
+  for (double bearing : {0.3, 1.9, -2.0}) {
+    const Scene s = At({o});
+    const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, bearing)}, {0.0});
+    const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+    ASSERT_TRUE(a.ok);
+    ASSERT_GE(a.objects.size(), 1u);
+    EXPECT_EQ(a.objects[0].posture, ObjectPosture::kTilted) << bearing;
+    EXPECT_NEAR(a.objects[0].tilt, 0.52, 0.2) << bearing;
+    EXPECT_EQ(a.classification.kind, TableKind::kHard);
+  }
+}
+
+TEST(ObjectEstimation, StandingShapeYawCenterHeightUnderNoise) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-0.15, 0.15), yaw_u(-M_PI, M_PI), h_u(0.06, 0.12), b_u(-M_PI, M_PI);
+  int right = 0, n = 0;
+  double worst_center = 0, worst_height = 0, worst_yaw = 0;
+  for (int k = 0; k < 40; ++k) {
+    const bool cylinder = k % 2 == 1;
+    const Eigen::Vector2d c(2.0 + u(rng), 1.0 + u(rng));
+    const double yaw = yaw_u(rng), h = h_u(rng);
+    const Scene s = At({Standing(cylinder, c.x(), c.y(), h, yaw)});
+    CameraOptions cam;
+    cam.noise = 0.003;
+    cam.seed = static_cast<uint32_t>(k + 1);
+    const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, b_u(rng))}, {0.0}, cam);
+    const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+    ASSERT_TRUE(a.ok);
+    ASSERT_EQ(a.objects.size(), 1u) << k;
+    const ObjectEstimate& e = a.objects[0];
+    ++n;
+    right += (e.shape == ObjectShape::kCylinder) == cylinder;
+    worst_center = std::max(worst_center, (e.center.head<2>() - c).norm());
+    worst_height = std::max(worst_height, std::abs(e.height - h));
+    if (!cylinder) worst_yaw = std::max(worst_yaw, AngleDiff(e.yaw, yaw, M_PI / 2));
+    EXPECT_EQ(e.posture, ObjectPosture::kStanding);
+    EXPECT_EQ(a.classification.kind, TableKind::kEasy);
+  }
+  std::printf("standing, 3 mm noise, one view: shape %d/%d, worst centre %.1f mm, height %.1f mm, box yaw %.1f deg\n",
+              right, n, 1e3 * worst_center, 1e3 * worst_height, worst_yaw * 180 / M_PI);
+  EXPECT_GE(right, n * 9 / 10);
+  EXPECT_LT(worst_center, 0.008);
+  EXPECT_LT(worst_height, 0.008);
+  EXPECT_LT(worst_yaw, 10 * M_PI / 180);
+}
+
+TEST(ObjectEstimation, FootprintGapUsesModels) {
+  ObjectEstimate a, b;
+  a.shape = ObjectShape::kBox;
+  a.center = {0, 0, 0.2};
+  b.shape = ObjectShape::kCylinder;
+  b.center = {0.1, 0, 0.2};
+  EXPECT_NEAR(FootprintGap(a, b), 0.05, 1e-3);
+  b.center = {0.05, 0, 0.2};
+  EXPECT_NEAR(FootprintGap(a, b), 0.0, 1e-3);
+  a.yaw = M_PI / 4;  // corner towards b: the boxes' outlines now overlap
+  EXPECT_LT(FootprintGap(a, b), 0.0);
+}
+
+TEST(TableAnalysis, RuntimePerTable) {
+  const SceneObject support = Standing(false, 2.0, 1.0, 0.11, 0.0);
+  const Scene s = At({support, Standing(true, 2.052, 1.0, 0.08), Lying(false, 1.95, 1.06, 0.1, 0.0),
+                      testing::Leaning(false, support, -M_PI / 2, 0.08, 0.6), Standing(false, 2.2, 0.8, 0.09)});
+  const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, 0.2)}, {-0.3, 0.0, 0.3});
+  const auto t0 = std::chrono::steady_clock::now();
+  const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("AnalyzeTable on %zu points (%zu above the top): %.1f ms\n", cloud.points.size(), a.object_points.size(), ms);
+  ASSERT_TRUE(a.ok);
+  EXPECT_EQ(a.classification.kind, TableKind::kHard);
+}
+
+TEST(Options, JsonDefaultsUnknownKeysAndTypes) {
+  TableAnalysisOptions o;
+  std::string error;
+  ASSERT_TRUE(LoadOptions(nlohmann::json::parse(R"({"classify": {"touch_gap": 0.03}, "table": {"nominal_radius": 0.41}})"), &o, &error))
+      << error;
+  EXPECT_DOUBLE_EQ(o.classify.touch_gap, 0.03);
+  EXPECT_DOUBLE_EQ(o.table.nominal_radius, 0.41);
+  EXPECT_DOUBLE_EQ(o.table.nominal_height, 0.185);  // default kept
+  EXPECT_FALSE(LoadOptions(nlohmann::json::parse(R"({"classify": {"touch_gapp": 0.03}})"), &o, &error));
+  EXPECT_NE(error.find("classify.touch_gapp"), std::string::npos) << error;
+  EXPECT_FALSE(LoadOptions(nlohmann::json::parse(R"({"min_above_top": "high"})"), &o, &error));
+  EXPECT_FALSE(LoadOptions(nlohmann::json::parse("[1, 2]"), &o, &error));
+  TableDetectorOptions d;
+  ASSERT_TRUE(LoadOptions(OptionsToJson(TableDetectorOptions{}), &d, &error)) << error;
+  EXPECT_EQ(OptionsToJson(d), OptionsToJson(TableDetectorOptions{}));
 }
 
 }  // namespace

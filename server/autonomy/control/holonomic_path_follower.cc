@@ -1,0 +1,145 @@
+#include "server/autonomy/control/holonomic_path_follower.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace youbot::autonomy::control {
+namespace {
+
+double WrapAngle(double a) {
+  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
+  if (a < 0) a += 2.0 * std::numbers::pi;
+  return a - std::numbers::pi;
+}
+
+}  // namespace
+
+HolonomicPathFollower::HolonomicPathFollower(const PathFollowerOptions& options) : options_(options) {}
+
+void HolonomicPathFollower::SetPath(std::vector<Eigen::Vector2d> path, std::optional<Eigen::Vector2d> look_at) {
+  path_ = std::move(path);
+  look_at_ = look_at;
+  cumulative_.assign(path_.size(), 0.0);
+  for (size_t i = 1; i < path_.size(); ++i) cumulative_[i] = cumulative_[i - 1] + (path_[i] - path_[i - 1]).norm();
+  state_ = FollowerState{};
+  progress_ = 0.0;
+}
+
+void HolonomicPathFollower::Clear() {
+  path_.clear();
+  cumulative_.clear();
+  look_at_.reset();
+  state_ = FollowerState{};
+  progress_ = 0.0;
+}
+
+void HolonomicPathFollower::UpdateProgress(const Eigen::Vector2d& position) {
+  // The nearest point on the path within a window ahead of the current progress.
+  const double window = progress_ + 2.0 * options_.lookahead_max + 0.5;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = state_.segment; i + 1 < path_.size() && cumulative_[i] <= window; ++i) {
+    const Eigen::Vector2d a = path_[i];
+    const Eigen::Vector2d ab = path_[i + 1] - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 1e-12 ? std::clamp((position - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const Eigen::Vector2d p = a + t * ab;
+    const double along = cumulative_[i] + t * std::sqrt(len2);
+    const double d = (position - p).squaredNorm();
+    if (d < best - 1e-9) {
+      best = d;
+      state_.segment = i;
+      state_.projection = p;
+      progress_ = std::max(progress_, along);
+    }
+  }
+  state_.cross_track = std::sqrt(best);
+}
+
+Eigen::Vector2d HolonomicPathFollower::PointAhead(double distance) const {
+  const double target = std::min(progress_ + distance, cumulative_.back());
+  for (size_t i = state_.segment; i + 1 < path_.size(); ++i) {
+    if (cumulative_[i + 1] >= target) {
+      const double len = cumulative_[i + 1] - cumulative_[i];
+      const double t = len > 1e-9 ? (target - cumulative_[i]) / len : 1.0;
+      return path_[i] + t * (path_[i + 1] - path_[i]);
+    }
+  }
+  return path_.back();
+}
+
+double HolonomicPathFollower::CornerSpeedLimit() const {
+  const auto& l = options_.limits;
+  double limit = l.max_speed;
+  for (size_t k = state_.segment + 1; k + 1 < path_.size(); ++k) {
+    const double ahead = cumulative_[k] - progress_;
+    if (ahead > options_.turn_slowdown_distance) break;
+    if (ahead < 0) continue;
+    const Eigen::Vector2d in = path_[k] - path_[k - 1];
+    const Eigen::Vector2d out = path_[k + 1] - path_[k];
+    if (in.norm() < 1e-6 || out.norm() < 1e-6) continue;
+    const double angle = std::acos(std::clamp(in.normalized().dot(out.normalized()), -1.0, 1.0));
+    const double corner =
+        l.max_speed - (l.max_speed - options_.min_turn_speed) * std::min(1.0, angle / (std::numbers::pi / 2));
+    limit = std::min(limit, std::sqrt(corner * corner + 2.0 * options_.deceleration * ahead));
+  }
+  return limit;
+}
+
+BaseVelocity HolonomicPathFollower::Compute(const Eigen::Vector3d& pose, const BaseVelocity& previous,
+                                            double clearance, double dt) {
+  const auto& l = options_.limits;
+  BaseVelocity desired;
+  if (!has_path()) return LimitVelocity(desired, previous, dt, l);
+  const Eigen::Vector2d position = pose.head<2>();
+  UpdateProgress(position);
+  const double to_goal = (path_.back() - position).norm();
+  state_.remaining = std::max(cumulative_.back() - progress_, to_goal);
+  const double yaw = pose.z();
+  double desired_yaw = yaw;
+  Eigen::Vector2d world_velocity = Eigen::Vector2d::Zero();
+  if (to_goal <= options_.goal_tolerance) {
+    state_.goal_reached = true;
+  }
+  if (!state_.goal_reached) {
+    const double speed_now = std::hypot(previous.forward, previous.lateral);
+    const double lookahead =
+        std::clamp(speed_now * options_.lookahead_time, options_.lookahead_min, options_.lookahead_max);
+    state_.carrot = PointAhead(lookahead);
+    if (line_check_) {
+      for (double l = lookahead; l > 0.1 && !line_check_(position, state_.carrot); l *= 0.7) {
+        state_.carrot = PointAhead(l * 0.7);
+      }
+    }
+    const Eigen::Vector2d to_carrot = state_.carrot - position;
+    double speed = l.max_speed;
+    speed = std::min(speed, std::sqrt(2.0 * options_.deceleration * std::max(0.0, state_.remaining - 0.5 * options_.goal_tolerance)));
+    speed = std::min(speed, CornerSpeedLimit());
+    if (clearance < options_.slow_clearance) {
+      const double t = std::clamp((clearance - options_.stop_clearance) / (options_.slow_clearance - options_.stop_clearance), 0.0, 1.0);
+      speed = std::min(speed, options_.min_clearance_speed + t * (l.max_speed - options_.min_clearance_speed));
+    }
+    // Near the end, a proportional approach so the base does not overshoot.
+    if ((state_.carrot - path_.back()).norm() < 1e-6) speed = std::min(speed, 1.5 * to_carrot.norm() + 0.05);
+    if (to_carrot.norm() > 1e-6) world_velocity = to_carrot.normalized() * speed;
+    if (state_.remaining > options_.face_travel_distance && to_carrot.norm() > 1e-6) {
+      desired_yaw = std::atan2(to_carrot.y(), to_carrot.x());
+    } else if (look_at_ && (*look_at_ - position).norm() > 0.2) {
+      desired_yaw = std::atan2(look_at_->y() - position.y(), look_at_->x() - position.x());
+    }
+  } else if (look_at_ && (*look_at_ - position).norm() > 0.2) {
+    desired_yaw = std::atan2(look_at_->y() - position.y(), look_at_->x() - position.x());
+  }
+  const double yaw_error = WrapAngle(desired_yaw - yaw);
+  desired.yaw_rate = std::abs(yaw_error) < options_.yaw_tolerance ? 0.0 : options_.yaw_gain * yaw_error;
+  desired.yaw_rate = std::clamp(desired.yaw_rate, -l.max_yaw_rate, l.max_yaw_rate);
+  const double mid_yaw = yaw + 0.5 * desired.yaw_rate * dt;
+  const double c = std::cos(mid_yaw);
+  const double s = std::sin(mid_yaw);
+  desired.forward = c * world_velocity.x() + s * world_velocity.y();
+  desired.lateral = -s * world_velocity.x() + c * world_velocity.y();
+  return LimitVelocity(desired, previous, dt, l);
+}
+
+}  // namespace youbot::autonomy::control

@@ -1,0 +1,95 @@
+// HolonomicPathFollower: carrot-chasing (pure pursuit for a holonomic base) along a
+// polyline path.
+//
+// The base translates toward a carrot `lookahead` metres ahead of its projection on the
+// path, in any direction (it drives sideways when that is the way), and turns on its own:
+// to face the direction of travel while much path is left (the lidar looks ahead), to
+// face `look_at` near the end, else not at all. The speed is the least of: max_speed,
+// the speed that can stop at the goal (sqrt(2 a d)), the speed that can slow to a
+// corner's limit before each vertex within turn_slowdown_distance (the limit falls
+// linearly from max_speed at 0 rad to min_turn_speed at pi/2 and beyond), and a speed
+// that falls with clearance to obstacles. Acceleration and wheel-speed limits apply last.
+#ifndef YOUBOT_SERVER_AUTONOMY_CONTROL_HOLONOMIC_PATH_FOLLOWER_H_
+#define YOUBOT_SERVER_AUTONOMY_CONTROL_HOLONOMIC_PATH_FOLLOWER_H_
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "server/autonomy/control/velocity_limits.h"
+#include "server/autonomy/io/robot_io.h"
+
+namespace youbot::autonomy::control {
+
+struct PathFollowerOptions {
+  VelocityLimits limits;
+  double deceleration = 0.8;              // m/s^2 planned for stops and corners
+  double lookahead_min = 0.35;            // m
+  double lookahead_max = 0.8;             // m
+  double lookahead_time = 0.8;            // s, lookahead = clamp(speed * time)
+  double turn_slowdown_distance = 1.5;    // m
+  double min_turn_speed = 0.25;           // m/s, at a right-angle corner
+  double slow_clearance = 0.55;           // m, slower below this distance to obstacles
+  double stop_clearance = 0.22;           // m, the slowest speed at this clearance
+  double min_clearance_speed = 0.15;      // m/s
+  double goal_tolerance = 0.08;           // m
+  double face_travel_distance = 0.6;      // m of path left below which the base stops facing travel
+  double yaw_gain = 2.5;                  // 1/s
+  double yaw_tolerance = 0.05;            // rad
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PathFollowerOptions, limits, deceleration, lookahead_min,
+                                                lookahead_max, lookahead_time, turn_slowdown_distance,
+                                                min_turn_speed, slow_clearance, stop_clearance, min_clearance_speed,
+                                                goal_tolerance, face_travel_distance, yaw_gain, yaw_tolerance)
+
+struct FollowerState {
+  bool goal_reached = false;
+  size_t segment = 0;             // index of the path segment the base is on
+  Eigen::Vector2d projection = Eigen::Vector2d::Zero();
+  Eigen::Vector2d carrot = Eigen::Vector2d::Zero();
+  double remaining = 0.0;         // m of path left
+  double cross_track = 0.0;       // m from the path
+};
+
+class HolonomicPathFollower {
+ public:
+  explicit HolonomicPathFollower(const PathFollowerOptions& options = {});
+
+  // A new path; progress restarts at its first segment.
+  void SetPath(std::vector<Eigen::Vector2d> path, std::optional<Eigen::Vector2d> look_at = std::nullopt);
+  void Clear();
+  bool has_path() const { return path_.size() >= 2; }
+  const std::vector<Eigen::Vector2d>& path() const { return path_; }
+
+  // The command for this tick. `pose` in the map frame, `previous` the last command sent,
+  // `clearance` the distance from the base centre to the nearest obstacle (m).
+  BaseVelocity Compute(const Eigen::Vector3d& pose, const BaseVelocity& previous, double clearance, double dt);
+  // A test of the straight line between two points (map frame); when set, the carrot
+  // is pulled back along the path until the line to it passes, so the base does not
+  // cut corners into obstacles.
+  using LineCheck = std::function<bool(const Eigen::Vector2d&, const Eigen::Vector2d&)>;
+  void set_line_check(LineCheck check) { line_check_ = std::move(check); }
+
+  const FollowerState& state() const { return state_; }
+  const PathFollowerOptions& options() const { return options_; }
+
+ private:
+  void UpdateProgress(const Eigen::Vector2d& position);
+  Eigen::Vector2d PointAhead(double distance) const;
+  double CornerSpeedLimit() const;
+
+  PathFollowerOptions options_;
+  std::vector<Eigen::Vector2d> path_;
+  std::vector<double> cumulative_;  // path length at each vertex
+  std::optional<Eigen::Vector2d> look_at_;
+  FollowerState state_;
+  double progress_ = 0.0;  // m along the path of the projection
+  LineCheck line_check_;
+};
+
+}  // namespace youbot::autonomy::control
+
+#endif  // YOUBOT_SERVER_AUTONOMY_CONTROL_HOLONOMIC_PATH_FOLLOWER_H_

@@ -1,0 +1,5 @@
+add_library(youbot_autonomy_exploration
+  exploration_strategy.cc
+  frontier_detector.cc
+  frontier_evaluator.cc)
+target_link_libraries(youbot_autonomy_exploration PUBLIC youbot_autonomy_mapping youbot_autonomy_planning)

@@ -1,0 +1,108 @@
+#include "server/autonomy/exploration/frontier_evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace youbot::autonomy::exploration {
+
+FrontierEvaluator::FrontierEvaluator(const FrontierEvaluatorOptions& options)
+    : options_(options), search_(options.search) {}
+
+std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOddsGrid& grid,
+                                                           const mapping::InflationCostmap& costmap,
+                                                           const std::vector<Frontier>& frontiers,
+                                                           const Eigen::Vector2d& robot,
+                                                           const std::vector<BlacklistEntry>& blacklist) {
+  std::vector<FrontierCandidate> candidates;
+  const auto& g = costmap.geometry();
+  const Eigen::Vector2i robot_cell = g.CellAt(robot);
+  if (frontiers.empty() || !g.Contains(robot_cell) || !(grid.geometry() == g)) return candidates;
+  search_.Dijkstra(costmap, g.Index(robot_cell));
+
+  if (label_.size() != static_cast<size_t>(g.size())) {
+    label_.assign(g.size(), -1);
+    depth_.assign(g.size(), 0);
+    stamp_.assign(g.size(), 0);
+    current_ = 0;
+  }
+  if (++current_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    current_ = 1;
+  }
+  // Breadth-first from all frontier cells at once, each cell labelled by its cluster.
+  std::vector<int> queue;
+  for (size_t f = 0; f < frontiers.size(); ++f) {
+    for (int c : frontiers[f].cells) {
+      stamp_[c] = current_;
+      label_[c] = static_cast<int>(f);
+      depth_[c] = 0;
+      queue.push_back(c);
+    }
+  }
+  const int max_depth = static_cast<int>(std::ceil(options_.view_radius / g.resolution));
+  std::vector<std::vector<int>> viewpoints(frontiers.size());
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int c = queue[head];
+    const int x = c % g.width;
+    const int y = c / g.width;
+    if (depth_[c] > 0 && search_.reached(c) && costmap.IsTraversable(c)) viewpoints[label_[c]].push_back(c);
+    if (depth_[c] >= max_depth) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx;
+        const int ny = y + dy;
+        if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
+        const int n = ny * g.width + nx;
+        if (stamp_[n] == current_ || !grid.IsFree(n)) continue;
+        stamp_[n] = current_;
+        label_[n] = label_[c];
+        depth_[n] = depth_[c] + 1;
+        queue.push_back(n);
+      }
+    }
+  }
+  // Summed-area table of unknown cells, (width + 1) x (height + 1).
+  const int w1 = g.width + 1;
+  integral_.assign(static_cast<size_t>(w1) * (g.height + 1), 0);
+  for (int y = 0; y < g.height; ++y) {
+    int row = 0;
+    for (int x = 0; x < g.width; ++x) {
+      row += grid.IsUnknown(g.Index(x, y)) ? 1 : 0;
+      integral_[(y + 1) * w1 + x + 1] = integral_[y * w1 + x + 1] + row;
+    }
+  }
+  const int gain_cells = static_cast<int>(std::ceil(options_.gain_radius / g.resolution));
+  auto unknown_in = [&](const Eigen::Vector2i& c) {
+    const int x0 = std::clamp(c.x() - gain_cells, 0, g.width);
+    const int x1 = std::clamp(c.x() + gain_cells + 1, 0, g.width);
+    const int y0 = std::clamp(c.y() - gain_cells, 0, g.height);
+    const int y1 = std::clamp(c.y() + gain_cells + 1, 0, g.height);
+    return integral_[y1 * w1 + x1] - integral_[y0 * w1 + x1] - integral_[y1 * w1 + x0] + integral_[y0 * w1 + x0];
+  };
+  auto blacklisted = [&](const Eigen::Vector2d& p) {
+    return std::any_of(blacklist.begin(), blacklist.end(),
+                       [&](const BlacklistEntry& e) { return (p - e.point).squaredNorm() < e.radius * e.radius; });
+  };
+  for (size_t f = 0; f < frontiers.size(); ++f) {
+    auto& cells = viewpoints[f];
+    cells.erase(std::remove_if(cells.begin(), cells.end(), [&](int c) { return blacklisted(g.CenterOf(c)); }),
+                cells.end());
+    if (cells.empty()) continue;
+    FrontierCandidate candidate;
+    candidate.frontier = static_cast<int>(f);
+    candidate.size = frontiers[f].size();
+    candidate.centroid = frontiers[f].centroid;
+    const int best = *std::min_element(cells.begin(), cells.end(),
+                                       [&](int a, int b) { return search_.distance(a) < search_.distance(b); });
+    candidate.goal = g.CenterOf(best);
+    candidate.path_length = search_.distance(best);
+    candidate.straight_distance = (candidate.goal - robot).norm();
+    candidate.information_gain = unknown_in(g.CellAt(frontiers[f].centroid)) * g.resolution * g.resolution;
+    const size_t step = std::max<size_t>(1, cells.size() / std::max(1, options_.max_viewpoints));
+    for (size_t i = 0; i < cells.size(); i += step) candidate.viewpoints.push_back(g.CenterOf(cells[i]));
+    candidates.push_back(std::move(candidate));
+  }
+  return candidates;
+}
+
+}  // namespace youbot::autonomy::exploration

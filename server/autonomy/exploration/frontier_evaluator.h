@@ -1,0 +1,75 @@
+// FrontierEvaluator: turns frontier clusters into goal candidates the robot can reach.
+//
+// One Dijkstra from the robot over the costmap gives the path length to every
+// reachable cell. A breadth-first search from the frontier cells, through known
+// non-occupied cells up to `view_radius`, finds for each cluster the reachable cells
+// near it (its viewpoints); the one with the shortest path is the cluster's goal. A
+// cluster with no reachable viewpoint outside the blacklist is not a candidate. The
+// expected information gain of a cluster is the unknown area within `gain_radius` of
+// its centroid (a summed-area table makes it O(1) per cluster).
+#ifndef YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_
+#define YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "server/autonomy/exploration/frontier_detector.h"
+#include "server/autonomy/mapping/costmap.h"
+#include "server/autonomy/mapping/occupancy_grid.h"
+#include "server/autonomy/planning/grid_search.h"
+
+namespace youbot::autonomy::exploration {
+
+struct FrontierEvaluatorOptions {
+  planning::GridSearchOptions search;
+  double view_radius = 0.8;   // m, a viewpoint is at most this far (in steps) from its frontier
+  double gain_radius = 1.5;   // m, half-size of the square counted for information gain
+  int max_viewpoints = 64;    // kept per cluster, evenly spread
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FrontierEvaluatorOptions, search, view_radius, gain_radius,
+                                                max_viewpoints)
+
+// A place a goal must not be set: within `radius` of `point`.
+struct BlacklistEntry {
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();
+  double radius = 0.5;
+};
+
+struct FrontierCandidate {
+  int frontier = 0;                // index into the frontier list
+  int size = 0;                    // frontier cells
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  Eigen::Vector2d goal = Eigen::Vector2d::Zero();  // the closest viewpoint by path
+  double path_length = 0.0;        // m, the cost-weighted path length to the goal
+  double straight_distance = 0.0;  // m, robot to goal
+  double information_gain = 0.0;   // m^2 of unknown space near the frontier
+  std::vector<Eigen::Vector2d> viewpoints;
+};
+
+class FrontierEvaluator {
+ public:
+  explicit FrontierEvaluator(const FrontierEvaluatorOptions& options = {});
+
+  std::vector<FrontierCandidate> Evaluate(const mapping::LogOddsGrid& grid, const mapping::InflationCostmap& costmap,
+                                          const std::vector<Frontier>& frontiers, const Eigen::Vector2d& robot,
+                                          const std::vector<BlacklistEntry>& blacklist);
+
+  // The Dijkstra field of the last evaluation.
+  const planning::GridSearch& field() const { return search_; }
+  const FrontierEvaluatorOptions& options() const { return options_; }
+
+ private:
+  FrontierEvaluatorOptions options_;
+  planning::GridSearch search_;
+  std::vector<int> label_;
+  std::vector<uint16_t> depth_;
+  std::vector<uint32_t> stamp_;
+  uint32_t current_ = 0;
+  std::vector<int> integral_;
+};
+
+}  // namespace youbot::autonomy::exploration
+
+#endif  // YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_

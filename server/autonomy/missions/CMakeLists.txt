@@ -1,0 +1,3 @@
+add_library(youbot_autonomy_missions explore_behavior.cc)
+target_link_libraries(youbot_autonomy_missions PUBLIC
+  youbot_autonomy_control youbot_autonomy_exploration youbot_autonomy_mapping youbot_autonomy_planning)

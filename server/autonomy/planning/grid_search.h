@@ -1,0 +1,81 @@
+// Shortest paths on the costmap's 8-connected grid: the shared cost model, an A*
+// search between two cells and a Dijkstra distance field from one cell to all.
+//
+// Moving between neighbouring cells costs step * (1 + cost_weight * c / 252), where
+// step is the centre distance (res or sqrt(2) res) and c the entered cell's cost, so
+// paths keep away from walls where there is room. A cell may be entered when its cost is
+// below kInscribed; near the start, within start_escape_radius, inscribed cells may be
+// entered too, so a robot standing close to a wall can drive away from it.
+#ifndef YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_
+#define YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "server/autonomy/mapping/costmap.h"
+
+namespace youbot::autonomy::planning {
+
+struct GridSearchOptions {
+  double cost_weight = 3.0;            // extra cost per metre at cost 252, in metres
+  double start_escape_radius = 0.35;   // m
+  double goal_snap_radius = 0.3;       // m, a blocked goal moves to a free cell this close
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GridSearchOptions, cost_weight, start_escape_radius,
+                                                goal_snap_radius)
+
+// Reusable search state: arrays sized to the grid, reset lazily by a stamp.
+class GridSearch {
+ public:
+  explicit GridSearch(const GridSearchOptions& options = {});
+
+  // A* from start to goal (cell indices); the cells of the optimal path, start first.
+  std::optional<std::vector<int>> AStar(const mapping::InflationCostmap& costmap, int start, int goal);
+  // Dijkstra from start to every reachable cell; afterwards distance()/parent() hold it.
+  void Dijkstra(const mapping::InflationCostmap& costmap, int start);
+  // After Dijkstra: the path cost to `cell` (infinity when unreached) and the path.
+  float distance(int cell) const { return stamp_[cell] == current_ ? g_[cell] : kUnreached; }
+  bool reached(int cell) const { return stamp_[cell] == current_ && g_[cell] < kUnreached; }
+  std::vector<int> PathTo(int cell) const;
+
+  // True when the search may enter `cell` on a search from `start`.
+  bool Enterable(const mapping::InflationCostmap& costmap, int start, int cell) const;
+  // The cost of stepping into `cell` over `step` metres.
+  double StepCost(const mapping::InflationCostmap& costmap, int cell, double step) const;
+  // The nearest enterable cell to `cell` within goal_snap_radius, or nullopt.
+  std::optional<int> Snap(const mapping::InflationCostmap& costmap, int start, int cell) const;
+
+  const GridSearchOptions& options() const { return options_; }
+
+  static constexpr float kUnreached = 1e30f;
+
+ private:
+  void Prepare(const mapping::InflationCostmap& costmap);
+
+  GridSearchOptions options_;
+  mapping::GridGeometry geometry_;
+  std::vector<float> g_;
+  std::vector<int> parent_;
+  std::vector<uint32_t> stamp_;
+  std::vector<uint32_t> closed_;
+  uint32_t current_ = 0;
+  int escape_cells_ = 0;
+  Eigen::Vector2i start_cell_ = Eigen::Vector2i::Zero();
+  std::vector<std::pair<float, int>> heap_;
+  std::vector<std::vector<int>> buckets_;
+};
+
+// True when every cell of the Bresenham line between the cells has a cost no higher
+// than max_cost (at most kInscribed - 1); inscribed cells within escape_cells of
+// `escape_center` pass too (the start region).
+bool LineOfSight(const mapping::InflationCostmap& costmap, const Eigen::Vector2i& a, const Eigen::Vector2i& b,
+                 uint8_t max_cost, const Eigen::Vector2i& escape_center = Eigen::Vector2i::Zero(),
+                 int escape_cells = -1);
+
+}  // namespace youbot::autonomy::planning
+
+#endif  // YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_

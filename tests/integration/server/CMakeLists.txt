@@ -1,0 +1,20 @@
+# The server in-process (SimRunner + gRPC + dashboard on ephemeral ports, speed 0),
+# against the real sim and autonomy: every RPC and its status codes, and the WebSocket.
+include(GoogleTest)
+add_executable(youbot_server_integration_tests
+  test_server.cc
+  grpc_api_test.cc
+  missions_test.cc
+  map_test.cc
+  dashboard_test.cc
+  flags_test.cc)
+target_link_libraries(youbot_server_integration_tests PRIVATE
+  youbot_server_app youbot_sim GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
+target_include_directories(youbot_server_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(youbot_server_integration_tests PRIVATE
+  YOUBOT_TEST_SCENARIO="${PROJECT_SOURCE_DIR}/sim/scenarios/default_house.json"
+  YOUBOT_TEST_WEB_ROOT="${PROJECT_SOURCE_DIR}/web"
+  YOUBOT_TEST_PROTO_ROOT="${PROJECT_SOURCE_DIR}/proto")
+gtest_discover_tests(youbot_server_integration_tests
+  PROPERTIES TIMEOUT 300 LABELS integration
+  DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,239 @@
+// Dashboard gateway: static files, /api/status, path safety, limits, and the /ws stream
+// (SceneModel, poses at rate, JSON commands with the token rule) with a Beast client.
+#include <sys/socket.h>
+#include <sys/time.h>
+
+#include <utility>  // before Asio: Boost 1.74 awaitable.hpp uses std::exchange
+
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <nlohmann/json.hpp>
+
+#include "test_server.h"
+#include "youbot/v1/dashboard.pb.h"
+
+namespace youbot::test {
+namespace {
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+using namespace std::chrono_literals;
+
+void SetTimeouts(tcp::socket& s) {
+  timeval tv{5, 0};
+  setsockopt(s.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  setsockopt(s.native_handle(), SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof tv);
+}
+
+class DashboardTest : public ServerTest {
+ protected:
+  http::response<http::string_body> Request(http::verb verb, const std::string& target,
+                                            const std::vector<std::pair<std::string, std::string>>& headers = {}) {
+    net::io_context ioc;
+    tcp::socket socket(ioc);
+    socket.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(app_->http_port())});
+    SetTimeouts(socket);
+    http::request<http::string_body> req{verb, target, 11};
+    req.set(http::field::host, "127.0.0.1");
+    for (const auto& [k, v] : headers) req.set(k, v);
+    http::write(socket, req);
+    beast::flat_buffer buffer;
+    http::response<http::string_body> res;
+    beast::error_code ec;
+    http::read(socket, buffer, res, ec);
+    EXPECT_FALSE(ec) << target << ": " << ec.message();
+    return res;
+  }
+};
+
+TEST_F(DashboardTest, ServesFilesStatusAndRefusesBadPaths) {
+  auto index = Request(http::verb::get, "/");
+  EXPECT_EQ(index.result(), http::status::ok);
+  EXPECT_NE(std::string(index[http::field::content_type]).find("text/html"), std::string::npos);
+  auto proto = Request(http::verb::get, "/proto/youbot/v1/dashboard.proto");
+  EXPECT_EQ(proto.result(), http::status::ok);
+  EXPECT_NE(proto.body().find("DashboardFrame"), std::string::npos);
+  auto status = Request(http::verb::get, "/api/status");
+  ASSERT_EQ(status.result(), http::status::ok);
+  EXPECT_EQ(std::string(status[http::field::content_type]), "application/json");
+  auto json = nlohmann::json::parse(status.body(), nullptr, false);
+  ASSERT_FALSE(json.is_discarded()) << status.body();
+  EXPECT_EQ(json["status"]["scenario_name"], "default_house");
+  EXPECT_TRUE(json["state"].is_object());
+
+  for (const char* bad : {"/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/js/%2e%2e/%2e%2e/CMakeLists.txt",
+                          "/proto/../CMakeLists.txt", "/.git/config", "/nope.html", "/%00", "/a%zz"})
+    EXPECT_EQ(Request(http::verb::get, bad).result(), http::status::not_found) << bad;
+  EXPECT_EQ(Request(http::verb::post, "/api/status").result(), http::status::method_not_allowed);
+  EXPECT_EQ(Request(http::verb::get, "/ws").result(), http::status::upgrade_required);
+  EXPECT_EQ(Request(http::verb::get, "/big", {{"X-Filler", std::string(20000, 'a')}}).result(),
+            http::status::request_header_fields_too_large);
+  // Upgrades: only /ws, and only well-formed ones.
+  EXPECT_EQ(Request(http::verb::get, "/other",
+                    {{"Connection", "Upgrade"}, {"Upgrade", "websocket"},
+                     {"Sec-WebSocket-Version", "13"}, {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="}})
+                .result(),
+            http::status::not_found);
+  EXPECT_EQ(Request(http::verb::get, "/ws", {{"Connection", "Upgrade"}, {"Upgrade", "websocket"}}).result(),
+            http::status::bad_request);
+}
+
+class WsClient {
+ public:
+  explicit WsClient(int port) : ws_(ioc_) {
+    tcp::socket& s = ws_.next_layer();
+    s.connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)});
+    SetTimeouts(s);
+    ws_.handshake("127.0.0.1", "/ws");
+  }
+  // Reads one frame; false on error/timeout. Binary frames are DashboardFrames.
+  bool Read(v1::DashboardFrame* frame) {
+    beast::flat_buffer buffer;
+    beast::error_code ec;
+    ws_.read(buffer, ec);
+    if (ec) return false;
+    return frame->ParseFromString(beast::buffers_to_string(buffer.data()));
+  }
+  void Send(const std::string& text) {
+    ws_.text(true);
+    ws_.write(net::buffer(text));
+  }
+  // Reads until a reply arrives (bounded).
+  std::optional<v1::CommandReply> Reply() {
+    const auto deadline = std::chrono::steady_clock::now() + 10s;
+    v1::DashboardFrame f;
+    while (std::chrono::steady_clock::now() < deadline && Read(&f))
+      if (f.has_reply()) return f.reply();
+    return std::nullopt;
+  }
+
+ private:
+  net::io_context ioc_;
+  websocket::stream<tcp::socket> ws_;
+};
+
+TEST_F(DashboardTest, WebSocketSendsSceneStatusAndPosesAtRate) {
+  WsClient ws(app_->http_port());
+  bool scene = false, status = false, state = false;
+  int poses = 0;
+  v1::DashboardFrame f;
+  const auto deadline = std::chrono::steady_clock::now() + 20s;
+  while (std::chrono::steady_clock::now() < deadline && !(scene && status && state && poses >= 3)) {
+    ASSERT_TRUE(ws.Read(&f));
+    if (f.has_scene()) {
+      scene = true;
+      EXPECT_GT(f.scene().body_names_size(), 1);
+      EXPECT_GT(f.scene().geoms_size(), 1);
+    }
+    status = status || f.has_status();
+    state = state || f.has_state();
+    if (f.has_poses()) {
+      ++poses;
+      EXPECT_GT(f.publish_wall_time(), 1e9);
+      EXPECT_EQ(f.poses().positions_size() % 3, 0);
+    }
+  }
+  ASSERT_TRUE(scene && status && state && poses >= 3);
+  // Pose rate over one second of wall time.
+  poses = 0;
+  int states = 0;
+  const auto start = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - start < 1s) {
+    ASSERT_TRUE(ws.Read(&f));
+    poses += f.has_poses();
+    states += f.has_state();
+  }
+  std::printf("[ measured ] dashboard: %d pose frames, %d state frames in 1 s\n", poses, states);
+  EXPECT_GE(poses, 15);
+  EXPECT_GE(states, 15);
+  EXPECT_EQ(app_->hub().viewers.load(), 1u);
+}
+
+TEST_F(DashboardTest, WebSocketCommandsFollowTheTokenRule) {
+  WsClient ws(app_->http_port());
+  ws.Send(R"({"command": "set_speed", "speed": 1, "id": "a"})");
+  auto r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->id(), "a");
+  EXPECT_FALSE(r->ok());
+  EXPECT_EQ(r->code(), "UNAUTHENTICATED");
+  ws.Send(std::string(R"({"command": "set_speed", "speed": 1, "id": 7, "token": ")") + kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->ok()) << r->message();
+  EXPECT_EQ(r->id(), "7");
+  EXPECT_DOUBLE_EQ(Status().speed(), 1.0);
+  ws.Send(std::string(R"({"command": "set_speed", "speed": -3, "token": ")") + kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code(), "INVALID_ARGUMENT");
+  ws.Send("{not json");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code(), "INVALID_ARGUMENT");
+  ws.Send(std::string(R"({"command": "fly", "token": ")") + kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code(), "INVALID_ARGUMENT");
+
+  // A scripted drive, then the e-stop without a token cancels it.
+  ws.Send(std::string(R"({"command": "scripted_drive", "token": ")") + kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->ok()) << r->message();
+  ws.Send(R"({"command": "estop", "reason": "test"})");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->ok()) << r->message();
+  EXPECT_TRUE(State().emergency_stopped());
+  v1::ListMissionsResponse list;
+  auto ctx = Ctx(false);
+  ASSERT_TRUE(mission_->ListMissions(ctx.get(), {}, &list).ok());
+  ASSERT_GE(list.missions_size(), 1);
+  EXPECT_EQ(list.missions(0).state(), v1::CANCELED);
+  ws.Send(R"({"command": "release_estop"})");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code(), "UNAUTHENTICATED");
+  ws.Send(std::string(R"({"command": "release_estop", "token": ")") + kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r && r->ok());
+
+  // Reset by seed with a mode, from the page.
+  const uint64_t count = Status().reset_count();
+  ws.Send(std::string(R"({"command": "reset", "seed": 3, "mode": "gps_periodic", "cancel_mission": true, "token": ")") +
+          kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->ok()) << r->message();
+  EXPECT_EQ(Status().reset_count(), count + 1);
+  EXPECT_EQ(Status().localization_mode(), v1::GPS_PERIODIC);
+
+  // An oversized text frame closes the connection.
+  ws.Send(std::string(100 * 1024, ' '));
+  v1::DashboardFrame f;
+  bool closed = false;
+  for (int i = 0; i < 2000 && !closed; ++i) closed = !ws.Read(&f);
+  EXPECT_TRUE(closed);
+}
+
+TEST_F(DashboardTest, AStalledViewerIsDroppedAndTheSimKeepsGoing) {
+  // A viewer that never reads: its socket buffers fill, writes stall, it is dropped.
+  net::io_context ioc;
+  websocket::stream<tcp::socket> ws(ioc);
+  ws.next_layer().connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(app_->http_port())});
+  int small = 4096;
+  setsockopt(ws.next_layer().native_handle(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+  ws.handshake("127.0.0.1", "/ws");
+  ASSERT_TRUE(WaitFor([&] { return app_->hub().viewers.load() == 1; }, 5s));
+  const double t0 = Status().sim_time();
+  EXPECT_TRUE(WaitFor([&] { return app_->hub().viewers.load() == 0; }, 30s));
+  EXPECT_GT(Status().sim_time(), t0 + 1.0);
+}
+
+}  // namespace
+}  // namespace youbot::test

@@ -1,0 +1,240 @@
+// MissionService: scripted drive, explore wiring, idempotency, ABORTED, watch/wait/cancel,
+// unknown ids, UNIMPLEMENTED kinds and physics divergence.
+#include <cmath>
+#include <thread>
+
+#include <mujoco/mujoco.h>
+
+#include "test_server.h"
+
+namespace youbot::test {
+namespace {
+using namespace std::chrono_literals;
+
+TEST_F(ServerTest, ScriptedDriveRunsToSuccessAndIsIdempotent) {
+  const v1::GroundTruth before = Truth();
+  v1::ScriptedDriveRequest req;
+  req.set_request_id("drive-1");
+  v1::Mission m, again;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->ScriptedDrive(c1.get(), req, &m).ok());
+  EXPECT_EQ(m.kind(), v1::SCRIPTED_DRIVE);
+  EXPECT_EQ(m.state(), v1::QUEUED);
+  EXPECT_EQ(m.request_id(), "drive-1");
+  auto c2 = Ctx();
+  ASSERT_TRUE(mission_->ScriptedDrive(c2.get(), req, &again).ok());
+  EXPECT_EQ(again.id(), m.id());
+  // The same request_id for another kind is a mistake.
+  v1::ExploreRequest explore;
+  explore.set_request_id("drive-1");
+  v1::Mission other;
+  auto c3 = Ctx();
+  EXPECT_EQ(mission_->Explore(c3.get(), explore, &other).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+
+  // Watch: the current state first, then every change, ending at SUCCEEDED.
+  v1::WatchMissionRequest watch;
+  watch.set_id(m.id());
+  auto wctx = Ctx(false, 60);
+  auto reader = mission_->WatchMission(wctx.get(), watch);
+  std::vector<v1::Mission> seen;
+  v1::Mission update;
+  while (reader->Read(&update)) seen.push_back(update);
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(seen.back().state(), v1::SUCCEEDED);
+  bool saw_running = false;
+  for (const auto& u : seen) saw_running = saw_running || u.state() == v1::RUNNING;
+  EXPECT_TRUE(saw_running);
+  EXPECT_DOUBLE_EQ(seen.back().progress().fraction(), 1.0);
+  EXPECT_GT(seen.back().finished_sim_time(), seen.back().created_sim_time() + 5.0);
+
+  // A repeat after the end still returns the same mission.
+  auto c4 = Ctx();
+  ASSERT_TRUE(mission_->ScriptedDrive(c4.get(), req, &again).ok());
+  EXPECT_EQ(again.id(), m.id());
+  EXPECT_EQ(again.state(), v1::SUCCEEDED);
+
+  const v1::GroundTruth after = Truth();
+  const double moved = std::hypot(after.robot_pose().x() - before.robot_pose().x(),
+                                  after.robot_pose().y() - before.robot_pose().y());
+  EXPECT_GT(moved, 0.3);
+  EXPECT_LT(State().commanded_velocity().forward(), 1e-9);
+
+  v1::ListMissionsResponse list;
+  auto c5 = Ctx(false);
+  ASSERT_TRUE(mission_->ListMissions(c5.get(), {}, &list).ok());
+  ASSERT_GE(list.missions_size(), 1);
+  EXPECT_EQ(list.missions(0).id(), m.id());
+}
+
+TEST_F(ServerTest, ASecondMissionIsAbortedAndCancelStopsTheFirst) {
+  SetSpeed(1.0);
+  v1::Mission m;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->ScriptedDrive(c1.get(), {}, &m).ok());
+  v1::Mission second;
+  auto c2 = Ctx();
+  grpc::Status st = mission_->ScriptedDrive(c2.get(), {}, &second);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::ABORTED);
+  EXPECT_NE(st.error_message().find(m.id()), std::string::npos);
+  auto c3 = Ctx();
+  EXPECT_EQ(mission_->Explore(c3.get(), {}, &second).error_code(), grpc::StatusCode::ABORTED);
+  // Manual driving is refused while a mission drives.
+  v1::SetBaseVelocityRequest drive;
+  drive.mutable_velocity()->set_forward(0.1);
+  v1::CommandAck ack;
+  auto c4 = Ctx();
+  EXPECT_EQ(robot_->SetBaseVelocity(c4.get(), drive, &ack).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+
+  ASSERT_TRUE(WaitFor([&] { return State().commanded_velocity().forward() > 0.1; }, 5s));
+  v1::CancelMissionRequest cancel;
+  cancel.set_id(m.id());
+  v1::Mission canceled;
+  auto c5 = Ctx();
+  ASSERT_TRUE(mission_->CancelMission(c5.get(), cancel, &canceled).ok());
+  EXPECT_EQ(canceled.state(), v1::CANCELED);
+  EXPECT_EQ(WaitTerminal(m.id()).state(), v1::CANCELED);
+  EXPECT_TRUE(WaitFor([&] { return State().commanded_velocity().forward() == 0.0; }, 2s));
+  // Cancelling again is harmless; a new mission may start.
+  auto c6 = Ctx();
+  EXPECT_TRUE(mission_->CancelMission(c6.get(), cancel, &canceled).ok());
+  auto c7 = Ctx();
+  EXPECT_TRUE(mission_->ScriptedDrive(c7.get(), {}, &second).ok());
+}
+
+TEST_F(ServerTest, UnknownAndMissingIdsAreNotFoundAndInvalid) {
+  v1::Mission m;
+  v1::GetMissionRequest get;
+  get.set_id("m999");
+  auto c1 = Ctx(false);
+  EXPECT_EQ(mission_->GetMission(c1.get(), get, &m).error_code(), grpc::StatusCode::NOT_FOUND);
+  get.set_id("");
+  auto c2 = Ctx(false);
+  EXPECT_EQ(mission_->GetMission(c2.get(), get, &m).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  v1::CancelMissionRequest cancel;
+  cancel.set_id("m999");
+  auto c3 = Ctx();
+  EXPECT_EQ(mission_->CancelMission(c3.get(), cancel, &m).error_code(), grpc::StatusCode::NOT_FOUND);
+  v1::WaitMissionRequest wait;
+  wait.set_id("m999");
+  auto c4 = Ctx(false);
+  EXPECT_EQ(mission_->WaitMission(c4.get(), wait, &m).error_code(), grpc::StatusCode::NOT_FOUND);
+  v1::WatchMissionRequest watch;
+  watch.set_id("m999");
+  auto c5 = Ctx(false);
+  auto reader = mission_->WatchMission(c5.get(), watch);
+  EXPECT_FALSE(reader->Read(&m));
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  v1::ExploreRequest explore;
+  explore.set_request_id(std::string(200, 'r'));
+  auto c6 = Ctx();
+  EXPECT_EQ(mission_->Explore(c6.get(), explore, &m).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  explore.set_request_id("");
+  explore.set_max_duration(-1);
+  auto c7 = Ctx();
+  EXPECT_EQ(mission_->Explore(c7.get(), explore, &m).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  v1::ScriptedDriveRequest drive;
+  drive.set_speed_scale(3);
+  auto c8 = Ctx();
+  EXPECT_EQ(mission_->ScriptedDrive(c8.get(), drive, &m).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ServerTest, IdentifyAndTransferAreUnimplementedForNow) {
+  v1::Mission m;
+  auto c1 = Ctx();
+  grpc::Status st = mission_->IdentifyTables(c1.get(), {}, &m);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_NE(st.error_message().find("IdentifyTables"), std::string::npos);
+  auto c2 = Ctx();
+  EXPECT_EQ(mission_->TransferObjects(c2.get(), {}, &m).error_code(), grpc::StatusCode::UNIMPLEMENTED);
+}
+
+TEST_F(ServerTest, ClosingAWatchDoesNotCancelAndWaitMissionTimesOut) {
+  SetSpeed(1.0);
+  v1::Mission m;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->ScriptedDrive(c1.get(), {}, &m).ok());
+  {
+    v1::WatchMissionRequest watch;
+    watch.set_id(m.id());
+    auto wctx = Ctx(false);
+    auto reader = mission_->WatchMission(wctx.get(), watch);
+    v1::Mission first;
+    ASSERT_TRUE(reader->Read(&first));
+    EXPECT_EQ(first.id(), m.id());
+    wctx->TryCancel();
+    reader->Finish();
+  }
+  std::this_thread::sleep_for(300ms);
+  v1::WaitMissionRequest wait;
+  wait.set_id(m.id());
+  wait.set_timeout(0.3);
+  v1::Mission now;
+  auto c2 = Ctx(false);
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(mission_->WaitMission(c2.get(), wait, &now).ok());
+  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(now.state(), v1::RUNNING);
+  EXPECT_GT(waited, 0.2);
+  EXPECT_LT(waited, 2.0);
+  wait.set_timeout(-1);
+  auto c3 = Ctx(false);
+  EXPECT_EQ(mission_->WaitMission(c3.get(), wait, &now).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST_F(ServerTest, ExploreIsWiredToTheAutonomyAndCancels) {
+  v1::ExploreRequest req;
+  req.set_request_id("explore-1");
+  v1::Mission m;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->Explore(c1.get(), req, &m).ok());
+  EXPECT_EQ(m.kind(), v1::EXPLORE);
+  ASSERT_TRUE(WaitFor([&] {
+    v1::GetMissionRequest get;
+    get.set_id(m.id());
+    v1::Mission now;
+    auto ctx = Ctx(false);
+    return mission_->GetMission(ctx.get(), get, &now).ok() && now.state() != v1::QUEUED;
+  }, 10s));
+  v1::CancelMissionRequest cancel;
+  cancel.set_id(m.id());
+  v1::Mission after;
+  auto c2 = Ctx();
+  ASSERT_TRUE(mission_->CancelMission(c2.get(), cancel, &after).ok());
+  EXPECT_TRUE(server::IsTerminal(after.state()));
+  EXPECT_EQ(State().active_mission_id(), "");
+}
+
+TEST_F(ServerTest, PhysicsDivergenceFailsTheMissionAndResetRecovers) {
+  SetSpeed(1.0);
+  v1::Mission m;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->ScriptedDrive(c1.get(), {}, &m).ok());
+  ASSERT_TRUE(WaitFor([&] { return State().active_mission_id() == m.id(); }, 5s));
+  ASSERT_TRUE(app_->runner()
+                  .WithWorld([](sim::World& world) {
+                    mjData* d = world.mutable_data();
+                    d->qvel[0] = std::numeric_limits<double>::quiet_NaN();
+                  })
+                  .ok());
+  v1::Mission failed = WaitTerminal(m.id(), 10);
+  EXPECT_EQ(failed.state(), v1::FAILED);
+  EXPECT_NE(failed.error().find("diverged"), std::string::npos) << failed.error();
+  ASSERT_TRUE(WaitFor([&] { return Status().diverged(); }, 5s));
+  v1::Mission next;
+  auto c2 = Ctx();
+  EXPECT_EQ(mission_->ScriptedDrive(c2.get(), {}, &next).error_code(),
+            grpc::StatusCode::FAILED_PRECONDITION);
+  v1::ResetResponse resp;
+  auto c3 = Ctx(true, 60);
+  ASSERT_TRUE(sim_->Reset(c3.get(), {}, &resp).ok());
+  EXPECT_FALSE(resp.status().diverged());
+  auto c4 = Ctx();
+  EXPECT_TRUE(mission_->ScriptedDrive(c4.get(), {}, &next).ok());
+}
+
+}  // namespace
+}  // namespace youbot::test

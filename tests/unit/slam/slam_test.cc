@@ -1,0 +1,163 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "server/autonomy/slam/carmen_runner.h"
+#include "server/autonomy/slam/slam_2d.h"
+#include "server/autonomy/slam/slam_options.h"
+#include "tests/unit/slam/synthetic_world.h"
+
+namespace youbot::autonomy::slam {
+namespace {
+
+using testing::SyntheticWorld;
+
+// True poses along two laps of a closed route through the synthetic room, 4 cm apart,
+// turning on the spot at the corners.
+std::vector<Rigid2d> Route(int laps) {
+  const std::vector<Eigen::Vector2d> waypoints = {{2, 2},     {3, 4.5}, {5, 6.0},   {7, 7.5}, {7.5, 5.2},
+                                                  {9, 5.0},   {10.5, 4.5}, {8.5, 2.5}, {5.5, 3.8}, {3, 4.5}};
+  std::vector<Rigid2d> poses;
+  double heading = std::atan2(waypoints[1].y() - waypoints[0].y(), waypoints[1].x() - waypoints[0].x());
+  for (int lap = 0; lap < laps; ++lap) {
+    for (size_t w = 0; w < waypoints.size(); ++w) {
+      const Eigen::Vector2d a = waypoints[w];
+      const Eigen::Vector2d b = waypoints[(w + 1) % waypoints.size()];
+      const double target = std::atan2(b.y() - a.y(), b.x() - a.x());
+      while (std::abs(NormalizeAngle(target - heading)) > 0.06) {
+        heading = NormalizeAngle(heading + std::copysign(0.06, NormalizeAngle(target - heading)));
+        poses.emplace_back(a, heading);
+      }
+      heading = target;
+      const int steps = static_cast<int>((b - a).norm() / 0.04);
+      for (int i = 0; i < steps; ++i) poses.emplace_back(a + (b - a) * (static_cast<double>(i) / steps), heading);
+    }
+  }
+  return poses;
+}
+
+struct SyntheticRun {
+  double slam_mean_error = 0.0;
+  double slam_max_error = 0.0;
+  double odometry_mean_error = 0.0;
+  int loop_closures = 0;
+  double max_tick_ms = 0.0;
+};
+
+SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed) {
+  const SyntheticWorld world = SyntheticWorld::Default();
+  const std::vector<Rigid2d> truth = Route(2);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  Slam2D slam(options);
+  Rigid2d odometry = Rigid2d::Identity();
+  SyntheticRun run;
+  double slam_sum = 0.0;
+  double odom_sum = 0.0;
+  const Rigid2d start_inverse = truth.front().inverse();
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (i > 0) {
+      const Rigid2d step = truth[i - 1].inverse() * truth[i];
+      const double d = step.translation().norm();
+      // Wheel odometry: 3% scale noise, a heading bias of 2 deg per metre, and noise.
+      odometry = odometry * Rigid2d(step.translation() * (1.0 + 0.03 * unit(rng)) +
+                                        Eigen::Vector2d(0.0, 0.005 * d * unit(rng)),
+                                    step.rotation() * (1.0 + 0.02 * unit(rng)) + 0.035 * d + 0.002 * unit(rng));
+    }
+    SlamInput input;
+    input.time = 0.05 * static_cast<double>(i);
+    input.scan = world.Scan(truth[i], 684, 4.18879, 5.0, 0.01, &rng);
+    input.odometry = odometry;
+    const SlamUpdate update = slam.AddScan(input);
+    run.max_tick_ms = std::max(run.max_tick_ms, update.local_ms + update.global_ms);
+    const Rigid2d expected = start_inverse * truth[i];
+    odom_sum += (odometry.translation() - expected.translation()).norm();
+  }
+  slam.Finish();
+  const auto& nodes = slam.pose_graph().nodes();
+  // Node times are 0.05 * index.
+  for (const PoseGraphNode& node : nodes) {
+    const size_t i = static_cast<size_t>(std::lround(node.time / 0.05));
+    const double e = (node.global_pose.translation() - (start_inverse * truth[i]).translation()).norm();
+    slam_sum += e;
+    run.slam_max_error = std::max(run.slam_max_error, e);
+  }
+  run.slam_mean_error = slam_sum / nodes.size();
+  run.odometry_mean_error = odom_sum / truth.size();
+  run.loop_closures = slam.pose_graph().statistics().num_loop_closures;
+  return run;
+}
+
+SlamOptions SyntheticOptions() {
+  SlamOptions options;
+  options.local.submaps.num_range_data = 30;
+  return options;
+}
+
+TEST(Slam2D, MapsTheSyntheticRoomFarBetterThanOdometry) {
+  const SyntheticRun run = RunSynthetic(SyntheticOptions(), 1);
+  std::printf("synthetic: SLAM mean %.4f m (max %.4f), odometry mean %.4f m, %d loop closures, max tick %.1f ms\n",
+              run.slam_mean_error, run.slam_max_error, run.odometry_mean_error, run.loop_closures, run.max_tick_ms);
+  EXPECT_GT(run.loop_closures, 10);
+  EXPECT_LT(run.slam_mean_error, 0.05);
+  EXPECT_LT(run.slam_max_error, 0.15);
+  EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
+}
+
+TEST(SlamOptions, JsonRoundTripOverridesAndErrors) {
+  SlamOptions defaults;
+  const nlohmann::json j = SlamOptionsToJson(defaults);
+  EXPECT_EQ(SlamOptionsToJson(SlamOptionsFromJson(j)), j);
+  const SlamOptions changed = SlamOptionsFromJson(nlohmann::json::parse(
+      R"({"local": {"submaps": {"num_range_data": 7}}, "pose_graph": {"loop_closure_loss": "cauchy"}})"));
+  EXPECT_EQ(changed.local.submaps.num_range_data, 7);
+  EXPECT_EQ(changed.pose_graph.loop_closure_loss, RobustLoss::kCauchy);
+  EXPECT_EQ(changed.local.submaps.resolution, defaults.local.submaps.resolution);
+  try {
+    SlamOptionsFromJson(nlohmann::json::parse(R"({"local": {"submaps": {"num_range_dat": 7}}})"));
+    FAIL() << "an unknown key must be rejected";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("local.submaps.num_range_dat"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"optimize_every_n_nodes": 1.5}})")),
+               std::invalid_argument);
+}
+
+#ifdef YOUBOT_SLAM_DATASETS_DIR
+constexpr const char* kDatasets = YOUBOT_SLAM_DATASETS_DIR;
+#else
+constexpr const char* kDatasets = "";
+#endif
+
+TEST(CarmenSlam, IntelFirstScansStayAccurate) {
+  const std::string log_path = std::string(kDatasets) + "/intel.clf.bz2";
+  const std::string relations_path = std::string(kDatasets) + "/intel.relations";
+  if (FILE* f = std::fopen(log_path.c_str(), "rb")) {
+    std::fclose(f);
+  } else {
+    GTEST_SKIP() << "intel dataset not found at " << log_path << " (expected ../shared/datasets beside the repo)";
+  }
+  std::string error;
+  const auto log = ReadCarmenLog(log_path, 1000, &error);
+  ASSERT_TRUE(log) << error;
+  ASSERT_EQ(log->scans.size(), 1000u);
+  const auto relations = ReadRelations(relations_path, &error);
+  ASSERT_TRUE(relations) << error;
+  CarmenRunOptions options;
+  const CarmenRunResult result = RunSlamOnCarmenLog(*log, options);
+  const RelationMetrics slam = EvaluateRelations(result.slam, *relations);
+  const RelationMetrics odometry = EvaluateRelations(result.odometry, *relations);
+  std::printf("intel first 1000 scans: %d relations, SLAM %.4f +- %.4f m %.3f deg, odometry %.4f m %.3f deg\n",
+              slam.num_evaluated, slam.translation_mean, slam.translation_std, slam.rotation_mean_deg,
+              odometry.translation_mean, odometry.rotation_mean_deg);
+  EXPECT_GT(slam.num_evaluated, 50);
+  EXPECT_LT(slam.translation_mean, 0.04);
+  EXPECT_LT(slam.rotation_mean_deg, 0.6);
+  EXPECT_LT(slam.translation_mean, 0.5 * odometry.translation_mean);
+}
+
+}  // namespace
+}  // namespace youbot::autonomy::slam
