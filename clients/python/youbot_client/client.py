@@ -17,7 +17,7 @@ import os
 import time
 import uuid
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import grpc
 import numpy as np
@@ -37,6 +37,7 @@ from ._proto import (
 )
 
 DEFAULT_TARGET = "127.0.0.1:50051"
+MissionCallback = Callable[["mission_pb2.Mission"], None]
 DEAD_MAN_TIMEOUT = 0.5  # s: the server stops the base when no command came for this long
 DRIVE_RESEND_PERIOD = 0.1  # s: how often drive() repeats its command, well inside the dead man
 
@@ -197,6 +198,42 @@ class MapData:
         u, v = (col + 0.5) * self.resolution, (row + 0.5) * self.resolution
         c, s = math.cos(oyaw), math.sin(oyaw)
         return ox + c * u - s * v, oy + s * u + c * v
+
+
+@dataclass(frozen=True)
+class MissionSummary:
+    """A Mission as plain typed fields (the proto stays in .mission)."""
+
+    id: str
+    kind: str  # EXPLORE, IDENTIFY_TABLES, TRANSFER_OBJECTS, SCRIPTED_DRIVE
+    state: str  # QUEUED, RUNNING, CANCELING, SUCCEEDED, FAILED, CANCELED
+    phase: str
+    fraction: float
+    coverage: float  # m^2 of known free space
+    distance_travelled: float  # m
+    elapsed: float  # s of sim time
+    error: str
+    result: dict
+    mission: Any = None
+
+    @property
+    def terminal(self) -> bool:
+        return self.state in ("SUCCEEDED", "FAILED", "CANCELED")
+
+    @property
+    def succeeded(self) -> bool:
+        return self.state == "SUCCEEDED"
+
+    @classmethod
+    def from_proto(cls, m: "mission_pb2.Mission") -> "MissionSummary":
+        from google.protobuf import json_format
+
+        which = m.WhichOneof("result")
+        result = json_format.MessageToDict(getattr(m, which), preserving_proto_field_name=True) if which else {}
+        p = m.progress
+        return cls(id=m.id, kind=mission_pb2.MissionKind.Name(m.kind), state=mission_pb2.MissionState.Name(m.state),
+                   phase=m.phase, fraction=p.fraction, coverage=p.coverage, distance_travelled=p.distance_travelled,
+                   elapsed=p.elapsed, error=m.error, result=result, mission=m)
 
 
 def _noise_config(noise: Any) -> "common_pb2.NoiseConfig | None":
@@ -440,31 +477,34 @@ class Client:
         return self._call(self.missions.ScriptedDrive, req)
 
     def explore(self, max_duration: float = 0.0, request_id: str | None = None, progress: bool = True,
-                timeout: float | None = None) -> "mission_pb2.Mission":
+                timeout: float | None = None, on_update: MissionCallback | None = None) -> "mission_pb2.Mission":
         """Starts an exploration, watches it with a progress bar and returns the final Mission."""
-        return self.watch(self.start_explore(max_duration, request_id).id, progress, timeout)
+        return self.watch(self.start_explore(max_duration, request_id).id, progress, timeout, on_update)
 
     def identify_tables(self, explore_first: bool = False, request_id: str | None = None, progress: bool = True,
-                        timeout: float | None = None) -> "mission_pb2.Mission":
-        return self.watch(self.start_identify_tables(explore_first, request_id).id, progress, timeout)
+                        timeout: float | None = None, on_update: MissionCallback | None = None) -> "mission_pb2.Mission":
+        """Starts table identification, watches it and returns the final Mission."""
+        return self.watch(self.start_identify_tables(explore_first, request_id).id, progress, timeout, on_update)
 
     def transfer_objects(self, source: Any = "EASY", target: Any = "EMPTY", full_chain: bool = False,
                          request_id: str | None = None, progress: bool = True,
-                         timeout: float | None = None) -> "mission_pb2.Mission":
+                         timeout: float | None = None, on_update: MissionCallback | None = None) -> "mission_pb2.Mission":
+        """Starts an object transfer (source EASY, HARD or a table id), watches it and returns the final Mission."""
         m = self.start_transfer_objects(source, target, full_chain, request_id)
-        return self.watch(m.id, progress, timeout)
+        return self.watch(m.id, progress, timeout, on_update)
 
     def scripted_drive(self, speed_scale: float = 0.0, request_id: str | None = None, progress: bool = True,
-                       timeout: float | None = None) -> "mission_pb2.Mission":
-        return self.watch(self.start_scripted_drive(speed_scale, request_id).id, progress, timeout)
+                       timeout: float | None = None, on_update: MissionCallback | None = None) -> "mission_pb2.Mission":
+        return self.watch(self.start_scripted_drive(speed_scale, request_id).id, progress, timeout, on_update)
 
     def watch(self, mission_id: str, progress: bool = True, timeout: float | None = None,
-              on_update=None) -> "mission_pb2.Mission":
+              on_update: MissionCallback | None = None) -> "mission_pb2.Mission":
         """Follows WatchMission until the mission is terminal and returns its last state.
 
         progress: a tqdm bar on stderr. timeout: wall seconds, None = no limit (then
         YoubotError DEADLINE_EXCEEDED; the mission goes on). Ctrl-C cancels the mission,
-        waits briefly for it to end and raises MissionInterrupted."""
+        waits briefly for it to end and raises MissionInterrupted. on_update(mission) is
+        called for every update; a KeyboardInterrupt raised there counts as Ctrl-C."""
         bar = _Progress(progress)
         last = None
         try:
@@ -499,10 +539,24 @@ class Client:
     def get_map(self) -> MapData:
         return MapData.from_snapshot(self._call(self.maps.GetMap, map_pb2.GetMapRequest()))
 
-    def stream_map(self, rate: float = 2.0, timeout: float | None = None) -> Iterator[MapData]:
-        """Yields a MapData for each snapshot, at up to `rate` Hz, while the map changes."""
-        for s in self._stream(self.maps.StreamMap, map_pb2.StreamMapRequest(max_rate_hz=rate), timeout):
-            yield MapData.from_snapshot(s)
+    def stream_map(self, rate: float = 2.0, timeout: float | None = None,
+                   count: int | None = None) -> Iterator[MapData]:
+        """Yields a MapData (numpy grid) for each snapshot, at up to `rate` Hz, while the map
+        changes; stops after `count` snapshots when given, else when the caller stops."""
+        n = 0
+        stream = self._stream(self.maps.StreamMap, map_pb2.StreamMapRequest(max_rate_hz=rate), timeout)
+        try:
+            for s in stream:
+                yield MapData.from_snapshot(s)
+                n += 1
+                if count is not None and n >= count:
+                    return
+        finally:
+            stream.close()
+
+    def summary(self, mission_id: str) -> MissionSummary:
+        """GetMission as a MissionSummary."""
+        return MissionSummary.from_proto(self.get_mission(mission_id))
 
     def list_tables(self) -> list:
         return list(self._call(self.maps.ListTables, map_pb2.ListTablesRequest()).tables)
