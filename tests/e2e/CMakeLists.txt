@@ -1,6 +1,6 @@
 # tests/e2e: the real youbot-server binary driven by the Python client and its CLI, as a
 # remote user would drive it (plain unittest on Debian's /usr/bin/python3, no pytest).
-# Each module is its own ctest entry and starts its own server on ephemeral ports.
+# Each test_*.py module is its own ctest entry and starts its own server on ephemeral ports.
 if(NOT TARGET youbot-server)
   message(STATUS "tests/e2e: no youbot-server target, e2e tests not registered")
   return()
@@ -9,13 +9,17 @@ if(NOT DEFINED YOUBOT_PYTHON)
   set(YOUBOT_PYTHON /usr/bin/python3)
 endif()
 
-foreach(module test_api test_token)
+file(GLOB _modules RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+list(SORT _modules)
+foreach(_file IN LISTS _modules)
+  string(REGEX REPLACE "\\.py$" "" module ${_file})
   add_test(NAME e2e_${module}
     COMMAND ${YOUBOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/run_e2e.py
             --server $<TARGET_FILE:youbot-server> ${module}
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(e2e_${module} PROPERTIES
-    TIMEOUT 600
+    TIMEOUT 900
     LABELS e2e
     ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endforeach()

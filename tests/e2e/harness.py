@@ -15,6 +15,8 @@ import subprocess
 import sys
 import threading
 import time
+import unittest
+from typing import Any
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.normpath(os.path.join(HERE, "..", ".."))
@@ -48,12 +50,13 @@ class Server:
     """One youbot-server process. Use as a context manager."""
 
     def __init__(self, binary: str | None = None, speed: float = 0.0, token: str | None = None,
-                 extra_args: tuple[str, ...] = (), start_timeout: float = 90.0):
+                 extra_args: tuple[str, ...] = (), start_timeout: float = 90.0, tls_ca: str | None = None):
         self.binary = binary or find_server()
         self.speed = speed
         self.token = token
         self.extra_args = tuple(extra_args)
         self.start_timeout = start_timeout
+        self.tls_ca = tls_ca  # the server serves TLS: health is checked over TLS with this CA
         self.proc: subprocess.Popen | None = None
         self.grpc_port = 0
         self.http_port = 0
@@ -104,7 +107,7 @@ class Server:
             raise RuntimeError(f"youbot-server did not announce its ports within {self.start_timeout:.0f} s:\n{out}")
         from youbot_client import Client
 
-        with Client(self.target) as c:
+        with Client(self.target, tls_ca=self.tls_ca) as c:
             c.wait_ready(timeout=self.start_timeout)
         return self
 
@@ -156,3 +159,43 @@ def wait_until(pred, timeout: float, interval: float = 0.05, what: str = "condit
             return last
         time.sleep(interval)
     raise AssertionError(f"timed out after {timeout:.1f} s waiting for {what} (last: {last!r})")
+
+
+def cli_env(**extra: str) -> dict:
+    """The environment for a client subprocess: clients/python importable, no inherited token."""
+    env = dict(os.environ, PYTHONPATH=CLIENT_DIR, PYTHONDONTWRITEBYTECODE="1")
+    env.pop("YOUBOT_TOKEN", None)
+    env.update(extra)
+    return env
+
+
+class ServerCase(unittest.TestCase):
+    """A test class sharing one server (SERVER_ARGS: Server keyword arguments) and one
+    Client; every test starts on a fresh default house with no latched e-stop."""
+
+    SERVER_ARGS: dict = {"speed": 0}
+    server: Server
+    client: Any  # youbot_client.Client
+
+    @classmethod
+    def setUpClass(cls):
+        from youbot_client import Client
+
+        cls.server = Server(**cls.SERVER_ARGS).start()
+        cls.client = Client(cls.server.target, token=cls.SERVER_ARGS.get("token"), timeout=30.0)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        code = cls.server.stop()
+        if code not in (0, None):
+            print(f"note: youbot-server exited with {code}")
+
+    def setUp(self):
+        from youbot_client import YoubotError
+
+        try:
+            self.client.release_estop()
+        except YoubotError:
+            pass
+        self.client.reset(cancel_mission=True)
