@@ -300,6 +300,12 @@ struct Fit {
 // Horizontal shift of the section model per metre of height, between the lower and the
 // upper half of an upright object's side points: ~0 standing, tan(tilt) leaning. Model
 // centres (not centroids) make it insensitive to which faces each half shows.
+//
+// Each half's centre is only as good as the faces it shows: on a sliver (an object mostly
+// hidden behind another) or a short object under noise, the two centres can differ a lot
+// while one upright model explains both halves equally well. The drift is therefore only
+// evidence of a lean when the model tilted by it explains the points clearly better than
+// the upright one; EstimateObject makes that test.
 std::optional<Eigen::Vector2d> SectionDrift(const std::vector<SectionPoint>& section, bool box, double half,
                                             double tau) {
   std::vector<double> z;
@@ -329,6 +335,16 @@ std::optional<Eigen::Vector2d> SectionDrift(const std::vector<SectionPoint>& sec
   const SectionModel b = box ? FitSquare(hi, half, tau) : FitCircle(hi, half, tau);
   if (!a.ok || !b.ok) return std::nullopt;
   return Eigen::Vector2d((b.center - a.center) / (z_hi - z_lo));
+}
+
+// Section frame of an object whose axis leans by `tilt` towards the horizontal unit
+// direction `lean`.
+Frame LeanFrame(const Eigen::Vector3d& lean, double tilt) {
+  Frame f;
+  f.axis = (std::sin(tilt) * lean + std::cos(tilt) * Eigen::Vector3d::UnitZ()).normalized();
+  f.u1 = Eigen::Vector3d::UnitZ().cross(lean).normalized();
+  f.u2 = f.axis.cross(f.u1).normalized();
+  return f;
 }
 
 // A lying object: the axis is horizontal and the section (across the axis, in the
@@ -517,7 +533,13 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
     e.posture = ObjectPosture::kLying;
   } else {
     chosen = fit(Frame{}, false);
-    drift = SectionDrift(chosen.section, chosen.square.cost <= chosen.circle.cost, b / 2, o.surface_tolerance);
+    const bool box = chosen.square.cost <= chosen.circle.cost;
+    if (const auto d = SectionDrift(chosen.section, box, b / 2, o.surface_tolerance);
+        d && d->norm() > std::tan(o.max_standing_tilt) / 2) {
+      // A drift counts only when the model tilted by it explains the points clearly better.
+      const Fit tilted = fit(LeanFrame(Eigen::Vector3d(d->x(), d->y(), 0.0).normalized(), std::atan(d->norm())), false);
+      if (tilted.Best().cost < o.lean_evidence_ratio * chosen.Best().cost) drift = d;
+    }
     const bool leaning = drift && drift->norm() > std::tan(o.max_standing_tilt);
     const bool upright = chosen.Best().inlier_fraction >= o.min_inlier_fraction &&
                          fp.long_side <= b * std::sqrt(2.0) + o.footprint_tolerance && !leaning;
@@ -547,11 +569,7 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
       }
       lean = cov >= 0 ? dir : Eigen::Vector3d(-dir);
     }
-    Frame f;
-    f.axis = (std::sin(e.tilt) * lean + std::cos(e.tilt) * Eigen::Vector3d::UnitZ()).normalized();
-    f.u1 = Eigen::Vector3d::UnitZ().cross(lean).normalized();
-    f.u2 = f.axis.cross(f.u1).normalized();
-    chosen = fit(f, false);
+    chosen = fit(LeanFrame(lean, e.tilt), false);
     e.footprint_yaw = Wrap(std::atan2(lean.y(), lean.x()), kPi);
   }
   e.axis = chosen.frame.axis;

@@ -5,8 +5,12 @@
 // diameter, 60..120 mm high. The estimator uses it:
 //   * posture from the measured height h (top above the table) and the xy footprint (the
 //     minimum-area rectangle of the points, long side L): standing when h is a possible
-//     object height and L is about one base; lying when h is about one base; otherwise
-//     tilted, with the tilt angle solved from L = (h - b sin a) tan a + b cos a.
+//     object height, L is about one base and the section does not drift with height;
+//     lying when h is about one base; otherwise tilted, with the tilt from the drift or
+//     solved from L = (h - b sin a) tan a + b cos a. The drift (section centre of the upper
+//     half minus the lower half, per metre) is noisy on slivers and short objects, so it
+//     only counts when the model tilted by it explains the points clearly better than the
+//     upright model (cost ratio below lean_evidence_ratio).
 //   * shape from the cross-section perpendicular to the object's axis (xy for a standing
 //     object; the vertical plane across the axis for a lying one): a fixed-size square
 //     (centre, yaw) and a fixed-radius circle (centre) are fitted with a truncated
@@ -45,6 +49,8 @@ struct ObjectModelOptions {
   double bottom_margin = 0.012;       // m above the table top ignored (contact, table noise)
   double min_inlier_fraction = 0.7;   // a single object's best model explains at least this
   double max_standing_tilt = 0.17;    // rad (10 deg); more section drift per height is tilted
+  double lean_evidence_ratio = 0.7;   // a drift counts when the tilted model's cost is below
+                                      // this fraction of the upright model's
   double slice_depth = 0.015;         // m, top slice used when peeling merged clusters
   int min_points = 8;
   int max_objects_per_cluster = 12;

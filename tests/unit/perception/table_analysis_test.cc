@@ -268,6 +268,30 @@ TEST(ObjectEstimation, StandingShapeYawCenterHeightUnderNoise) {
   EXPECT_LT(worst_yaw, 10 * M_PI / 180);
 }
 
+// An object mostly hidden behind a nearer one of about its height shows a sliver; the
+// centres fitted to the sliver's lower and upper halves differ by noise, which must not be
+// read as a lean (the upright model explains the sliver as well as a tilted one).
+TEST(ObjectEstimation, PartlyHiddenObjectStaysStanding) {
+  int cases = 0;
+  for (double lateral : {0.025, 0.03, 0.035, 0.04, -0.03, -0.035}) {
+    for (double h : {0.07, 0.09, 0.11}) {
+      for (bool cylinder : {true, false}) {
+        const Scene s = At({Standing(false, 2.15, 1.0, h + 0.003, 0.1), Standing(cylinder, 1.98, 1.0 + lateral, h, 0.4)});
+        CameraOptions cam;
+        cam.seed = 3;
+        const MapCloud cloud = Look(s, {FacingPose(s.table_center, 1.0, 0.0)}, {0.0}, cam);
+        const TableAnalysis a = AnalyzeTable(cloud, s.table_center);
+        ASSERT_TRUE(a.ok);
+        ++cases;
+        EXPECT_EQ(a.objects.size(), 2u) << lateral << " " << h << " " << cylinder;
+        for (const auto& e : a.objects) EXPECT_EQ(e.posture, ObjectPosture::kStanding) << lateral << " " << h;
+        EXPECT_EQ(a.classification.kind, TableKind::kEasy) << lateral << " " << h << " " << a.classification.reason;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 36);
+}
+
 TEST(ObjectEstimation, FootprintGapUsesModels) {
   ObjectEstimate a, b;
   a.shape = ObjectShape::kBox;
