@@ -34,8 +34,13 @@ bool GrpcServer::Start(std::string* error) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
-  builder.AddListeningPort(HostPort(options_.bind, options_.port),
-                           grpc::InsecureServerCredentials(), &port_);
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (!options_.tls_cert_pem.empty() || !options_.tls_key_pem.empty()) {
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({options_.tls_key_pem, options_.tls_cert_pem});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+  builder.AddListeningPort(HostPort(options_.bind, options_.port), credentials, &port_);
   builder.RegisterService(&simulation_);
   builder.RegisterService(&robot_);
   builder.RegisterService(&mission_);
@@ -48,7 +53,9 @@ bool GrpcServer::Start(std::string* error) {
   server_ = builder.BuildAndStart();
   if (!server_ || port_ == 0) {
     *error = "cannot listen for gRPC on " + HostPort(options_.bind, options_.port) +
-             " (port in use or bad --bind address?)";
+             (options_.tls_cert_pem.empty()
+                  ? " (port in use or bad --bind address?)"
+                  : " (port in use, bad --bind address, or --tls-cert/--tls-key not a matching PEM pair?)");
     server_.reset();
     return false;
   }

@@ -18,6 +18,8 @@ struct GrpcServerOptions {
   std::string bind = "127.0.0.1";
   int port = 50051;
   std::string token;                        // empty = no token needed
+  std::string tls_cert_pem;                 // both set: TLS (grpc::SslServerCredentials)
+  std::string tls_key_pem;
   std::string default_scenario_path;
   std::vector<std::string> scenario_roots;  // empty = any scenario_path
   int max_streams = 64;
@@ -37,6 +39,7 @@ class GrpcServer {
   int port() const { return port_; }
   // "host:port" as clients dial it.
   std::string address() const;
+  bool tls() const { return !options_.tls_cert_pem.empty(); }
   // Marks health NOT_SERVING, ends streams (the Hub must be closed first) and stops.
   void Shutdown();
 

@@ -36,6 +36,33 @@ std::string Trim(std::string s) {
   return s.substr(first, last - first + 1);
 }
 
+// Reads a PEM file of at most 1 MiB that holds a "-----BEGIN ...<kind>-----" block.
+bool ReadPem(const std::string& path, const std::string& kind, std::string* out, std::string* error) {
+  const std::string flag = kind == "CERTIFICATE" ? "--tls-cert" : "--tls-key";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = "cannot read " + flag + " '" + path + "'";
+    return false;
+  }
+  constexpr size_t kMaxPem = 1 << 20;
+  std::string text(kMaxPem + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<size_t>(in.gcount()));
+  if (text.size() > kMaxPem) {
+    *error = flag + " '" + path + "' is larger than 1 MiB; is it a PEM file?";
+    return false;
+  }
+  const size_t begin = text.find("-----BEGIN ");
+  const size_t line_end = begin == std::string::npos ? begin : text.find("-----", begin + 11);
+  if (begin == std::string::npos || line_end == std::string::npos ||
+      text.substr(begin, line_end - begin).find(kind) == std::string::npos) {
+    *error = flag + " '" + path + "' holds no PEM " + kind + " block";
+    return false;
+  }
+  *out = std::move(text);
+  return true;
+}
+
 }  // namespace
 
 std::string Usage(const FlagDefaults& d) {
@@ -51,6 +78,8 @@ std::string Usage(const FlagDefaults& d) {
        "  --http-port N       dashboard port, 0 = any free port, -1 = no dashboard (default 8080)\n"
        "  --token T           bearer token required by every call that moves the robot or changes the sim\n"
        "  --token-file F      read the token from file F (first line, trimmed)\n"
+       "  --tls-cert F        PEM certificate (chain) file: gRPC serves TLS (needs --tls-key)\n"
+       "  --tls-key F         PEM private key file of --tls-cert\n"
        "  --web-root DIR      dashboard files (default " << d.web_root << ")\n"
        "  --proto-root DIR    .proto files served under /proto/ (default " << d.proto_root << ")\n"
        "  --scenario-root DIR ResetRequest.scenario_path must lie below DIR (repeatable; default: any path)\n"
@@ -70,7 +99,7 @@ FlagResult ParseFlags(const std::vector<std::string>& args, const FlagDefaults& 
     r.error = message;
     return r;
   };
-  std::string token_file;
+  std::string token_file, tls_cert_file, tls_key_file;
   bool have_token = false;
   for (size_t i = 0; i < args.size(); ++i) {
     std::string flag = args[i];
@@ -87,6 +116,7 @@ FlagResult ParseFlags(const std::vector<std::string>& args, const FlagDefaults& 
     }
     static const char* kValued[] = {"--scenario", "--seed", "--mode", "--speed", "--bind",
                                     "--grpc-port", "--http-port", "--token", "--token-file",
+                                    "--tls-cert", "--tls-key",
                                     "--web-root", "--proto-root", "--scenario-root"};
     bool known = false;
     for (const char* k : kValued) known = known || flag == k;
@@ -125,6 +155,12 @@ FlagResult ParseFlags(const std::vector<std::string>& args, const FlagDefaults& 
       have_token = true;
     } else if (flag == "--token-file") {
       token_file = value;
+    } else if (flag == "--tls-cert") {
+      if (value.empty()) return fail("--tls-cert needs a PEM file");
+      tls_cert_file = value;
+    } else if (flag == "--tls-key") {
+      if (value.empty()) return fail("--tls-key needs a PEM file");
+      tls_key_file = value;
     } else if (flag == "--web-root") {
       c.web_root = value;
     } else if (flag == "--proto-root") {
@@ -141,6 +177,15 @@ FlagResult ParseFlags(const std::vector<std::string>& args, const FlagDefaults& 
     std::getline(in, line);
     c.token = Trim(line);
     if (c.token.empty()) return fail("--token-file '" + token_file + "' holds no token");
+  }
+  if (tls_cert_file.empty() != tls_key_file.empty())
+    return fail("give both --tls-cert and --tls-key, or neither");
+  if (!tls_cert_file.empty()) {
+    if (!ReadPem(tls_cert_file, "CERTIFICATE", &c.tls_cert_pem, &r.error) ||
+        !ReadPem(tls_key_file, "PRIVATE KEY", &c.tls_key_pem, &r.error)) {
+      r.outcome = FlagResult::Outcome::kError;
+      return r;
+    }
   }
   if (c.grpc_port != 0 && c.grpc_port == c.http_port)
     return fail("--grpc-port and --http-port must differ");

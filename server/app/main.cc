@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
     std::cerr << "youbot-server: " << error << "\n";
     return 1;
   }
-  std::cout << "gRPC listening on " << app.grpc_address() << "\n";
+  std::cout << "gRPC listening on " << app.grpc_address()
+            << (flags.config.tls_cert_pem.empty() ? "" : " (TLS)") << "\n";
   if (app.http_port() > 0) {
     std::string host = flags.config.bind;
     if (host.find(':') != std::string::npos) host = "[" + host + "]";

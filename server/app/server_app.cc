@@ -40,6 +40,8 @@ bool ServerApp::Start(std::string* error) {
   grpc_options.bind = config_.bind;
   grpc_options.port = config_.grpc_port;
   grpc_options.token = config_.token;
+  grpc_options.tls_cert_pem = config_.tls_cert_pem;
+  grpc_options.tls_key_pem = config_.tls_key_pem;
   grpc_options.default_scenario_path = config_.default_scenario_path;
   grpc_options.scenario_roots = config_.scenario_roots;
   grpc_options.max_streams = config_.max_streams;

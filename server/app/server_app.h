@@ -27,6 +27,8 @@ struct ServerConfig {
   int grpc_port = 50051;                     // 0 = pick a free port
   int http_port = 8080;                      // 0 = pick a free port; -1 = no dashboard
   std::string token;
+  std::string tls_cert_pem;                  // PEM certificate chain; with tls_key_pem, gRPC serves TLS
+  std::string tls_key_pem;
   std::string web_root;
   std::string proto_root;
   std::string default_scenario_path;         // ResetRequest.default_house

@@ -6,6 +6,8 @@ std::span<const FlagSpec> GlobalFlags() {
   static const std::vector<FlagSpec> kFlags = {
       {"target", "HOST:PORT", "server address (default 127.0.0.1:50051, or $YOUBOT_TARGET)"},
       {"token", "TOKEN", "bearer token for calls that move the robot (or $YOUBOT_TOKEN)"},
+      {"tls", "", "connect with TLS, trusting the system's CA roots"},
+      {"tls-ca", "PEM", "connect with TLS, trusting this CA/certificate file (or $YOUBOT_TLS_CA)"},
       {"json", "", "print responses as JSON, one message per line"},
       {"deadline", "S", "deadline of each unary call in seconds (default 30)"},
       {"help", "", "print the usage"},

@@ -5,7 +5,9 @@
 // Exit codes: 0 done, 1 an RPC failed (its status code name and message are printed) or a
 // waited-for mission did not succeed, 2 a usage error, 130 interrupted.
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -144,6 +146,14 @@ int Run(const std::vector<std::string>& tokens, Interrupts& interrupts) {
     options.target = args.GetOr("target", FromEnv("YOUBOT_TARGET", options.target));
     options.token = args.GetOr("token", FromEnv("YOUBOT_TOKEN", ""));
     options.json = args.Has("json");
+    options.tls = args.Has("tls");
+    if (const std::string ca = args.GetOr("tls-ca", FromEnv("YOUBOT_TLS_CA", "")); !ca.empty()) {
+      std::ifstream in(ca, std::ios::binary);
+      if (!in) throw UsageError("--tls-ca: cannot read '" + ca + "'");
+      options.tls_ca_pem.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      if (options.tls_ca_pem.find("-----BEGIN CERTIFICATE-----") == std::string::npos)
+        throw UsageError("--tls-ca: '" + ca + "' holds no PEM certificate");
+    }
     const double deadline = args.Number("deadline", 30.0);
     if (deadline <= 0) throw UsageError("--deadline must be above 0");
     options.deadline = std::chrono::milliseconds(static_cast<long long>(deadline * 1000));

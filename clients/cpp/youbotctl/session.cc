@@ -27,10 +27,19 @@ void Check(std::string_view rpc, const grpc::Status& status) {
   if (!status.ok()) throw RpcError(rpc, status);
 }
 
+namespace {
+std::shared_ptr<grpc::ChannelCredentials> Credentials(const SessionOptions& options) {
+  if (!options.tls && options.tls_ca_pem.empty()) return grpc::InsecureChannelCredentials();
+  grpc::SslCredentialsOptions ssl;
+  ssl.pem_root_certs = options.tls_ca_pem;  // empty: the system's roots
+  return grpc::SslCredentials(ssl);
+}
+}  // namespace
+
 Session::Session(SessionOptions options, Interrupts& interrupts)
     : options_(std::move(options)),
       interrupts_(interrupts),
-      channel_(grpc::CreateChannel(options_.target, grpc::InsecureChannelCredentials())),
+      channel_(grpc::CreateChannel(options_.target, Credentials(options_))),
       robot_(v1::RobotService::NewStub(channel_)),
       simulation_(v1::SimulationService::NewStub(channel_)),
       missions_(v1::MissionService::NewStub(channel_)),

@@ -44,6 +44,8 @@ void Check(std::string_view rpc, const grpc::Status& status);
 struct SessionOptions {
   std::string target = "127.0.0.1:50051";
   std::string token;
+  std::string tls_ca_pem;  // non-empty: TLS, trusting this PEM CA/certificate
+  bool tls = false;        // TLS with the system's CA roots (or tls_ca_pem)
   bool json = false;
   std::chrono::milliseconds deadline{30'000};  // for unary calls
 };

@@ -359,6 +359,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="bearer token for calls that move the robot or change the sim (env YOUBOT_TOKEN)")
     ap.add_argument("--timeout", type=float, default=10.0, help="per-call deadline in s (default %(default)s)")
     ap.add_argument("--json", action="store_true", help="print JSON instead of text")
+    ap.add_argument("--tls", action="store_true", help="connect with TLS, trusting the system's CA roots")
+    ap.add_argument("--tls-ca", default=os.environ.get("YOUBOT_TLS_CA") or None, metavar="PEM",
+                    help="connect with TLS, trusting this CA/certificate file (env YOUBOT_TLS_CA)")
     sub = ap.add_subparsers(dest="verb", metavar="VERB")
     sub.required = True
 
@@ -497,7 +500,7 @@ def main(argv: list[str] | None = None) -> int:
             parse_mode(args.mode)
         except ValueError as e:
             ap.error(str(e))
-    client = Client(args.target, token=args.token, timeout=args.timeout)
+    client = Client(args.target, token=args.token, timeout=args.timeout, tls=args.tls, tls_ca=args.tls_ca)
     try:
         return args.fn(client, args)
     except YoubotError as e:

@@ -258,15 +258,32 @@ class Client:
     """A connection to one youbot-server. Thread-safe as gRPC channels are."""
 
     def __init__(self, target: str = DEFAULT_TARGET, token: str | None = None, timeout: float = 10.0,
-                 channel: grpc.Channel | None = None):
+                 channel: grpc.Channel | None = None, tls: bool = False, tls_ca: str | None = None,
+                 tls_server_name: str | None = None):
+        """tls / tls_ca: connect with TLS (a server started with --tls-cert/--tls-key),
+        trusting the PEM CA file tls_ca, else the system's roots. tls_server_name
+        overrides the name checked against the certificate."""
         self.target = target
         self.token = token or None
         self.timeout = timeout
+        self.tls = bool(tls or tls_ca)
         self._own_channel = channel is None
-        self.channel = channel or grpc.insecure_channel(target, options=[
+        options = [
             ("grpc.max_receive_message_length", 64 * 1024 * 1024),
             ("grpc.enable_http_proxy", 0),
-        ])
+        ]
+        if channel is not None:
+            self.channel = channel
+        elif self.tls:
+            roots = None
+            if tls_ca:
+                with open(os.path.expanduser(tls_ca), "rb") as f:
+                    roots = f.read()
+            if tls_server_name:
+                options.append(("grpc.ssl_target_name_override", tls_server_name))
+            self.channel = grpc.secure_channel(target, grpc.ssl_channel_credentials(root_certificates=roots), options)
+        else:
+            self.channel = grpc.insecure_channel(target, options=options)
         self.robot = robot_pb2_grpc.RobotServiceStub(self.channel)
         self.sim = simulation_pb2_grpc.SimulationServiceStub(self.channel)
         self.missions = mission_pb2_grpc.MissionServiceStub(self.channel)
