@@ -199,3 +199,25 @@ class ServerCase(unittest.TestCase):
         except YoubotError:
             pass
         self.client.reset(cancel_mission=True)
+
+
+def read_pgm(path: str) -> tuple[int, int, int, bytes]:
+    """A binary PGM (P5) file: (width, height, maxval, pixels)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    fields, pos = [], 0
+    while len(fields) < 4:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos) + 1
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        fields.append(data[pos:end])
+        pos = end
+    assert fields[0] == b"P5", fields[0]
+    pos += 1  # the single whitespace after maxval
+    width, height, maxval = int(fields[1]), int(fields[2]), int(fields[3])
+    return width, height, maxval, data[pos:pos + width * height]

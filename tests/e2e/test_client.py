@@ -18,7 +18,7 @@ import unittest
 import grpc
 import numpy as np
 
-from harness import PYTHON, Server, ServerCase, cli_env, wait_until
+from harness import PYTHON, Server, ServerCase, cli_env, read_pgm, wait_until
 from youbot_client import Client, MapData, MissionInterrupted, MissionSummary, YoubotError, mission_pb2
 
 TERMINAL = (mission_pb2.SUCCEEDED, mission_pb2.FAILED, mission_pb2.CANCELED)
@@ -118,7 +118,7 @@ class ClientMissionsE2E(ServerCase):
             with tempfile.TemporaryDirectory() as d:
                 files = self.client.export_map(os.path.join(d, "house.pgm"))
                 self.assertEqual([os.path.basename(f) for f in files], ["house.pgm", "house.yaml"])
-                width, height, maxval, pixels = _read_pgm(os.path.join(d, "house.pgm"))
+                width, height, maxval, pixels = read_pgm(os.path.join(d, "house.pgm"))
                 self.assertEqual((width, height, maxval), (m.width, m.height, 255))
                 # ROS map_server trinary: free 254, occupied 0, unknown 205; image row 0 is the top (max y).
                 expected = np.full(m.grid.shape, 205, dtype=np.uint8)
@@ -206,27 +206,6 @@ def _has_map(client) -> bool:
         if e.code == grpc.StatusCode.FAILED_PRECONDITION:
             return False
         raise
-
-
-def _read_pgm(path: str):
-    with open(path, "rb") as f:
-        data = f.read()
-    fields, pos = [], 0
-    while len(fields) < 4:
-        while data[pos:pos + 1].isspace():
-            pos += 1
-        if data[pos:pos + 1] == b"#":
-            pos = data.index(b"\n", pos) + 1
-            continue
-        end = pos
-        while not data[end:end + 1].isspace():
-            end += 1
-        fields.append(data[pos:end])
-        pos = end
-    assert fields[0] == b"P5", fields[0]
-    pos += 1  # the single whitespace after maxval
-    width, height, maxval = int(fields[1]), int(fields[2]), int(fields[3])
-    return width, height, maxval, data[pos:pos + width * height]
 
 
 if __name__ == "__main__":

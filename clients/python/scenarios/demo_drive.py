@@ -2,17 +2,18 @@
 """The demo mission of `make run`: a short scripted drive, scored through ground truth.
 
     /usr/bin/python3 clients/python/scenarios/demo_drive.py --target 127.0.0.1:50051 [--token T]
+        [--seed N | --no-reset] [--report FILE]
 
-It runs the server's ScriptedDrive mission (forward, sideways, turn, stop) with a progress
-bar; a server without that RPC gets the same drive sent from here with SetBaseVelocity.
-It then checks through GetGroundTruth that the robot moved and touched no wall, prints a
-pass/fail table and, with --report, writes a JSON report. Exit code 0 only if all passed.
+It resets the server to its default house (or the generated house of --seed; --no-reset
+keeps the current world), runs the server's ScriptedDrive mission (forward, sideways,
+turn, stop) with a progress bar (a server without that RPC gets the same drive sent from
+here with SetBaseVelocity), then checks through GetGroundTruth that the robot moved and
+turned and touched no wall. Prints a pass/fail table; --report writes JSON. Exit code 0
+only if every check passed (1 a check failed, 2 the scenario could not run, 130 Ctrl-C).
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import math
 import os
 import sys
@@ -22,65 +23,54 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import grpc  # noqa: E402
 
-from youbot_client import Client, MissionInterrupted, YoubotError, mission_pb2  # noqa: E402
+from youbot_client import YoubotError, mission_pb2  # noqa: E402
+from youbot_client import scenario as sc  # noqa: E402
 
 # (forward m/s, lateral m/s, yaw rate rad/s, seconds): the fallback drive.
 SEGMENTS = [(0.25, 0.0, 0.0, 2.0), (0.0, 0.2, 0.0, 1.5), (0.0, 0.0, 0.8, 2.0), (0.0, 0.0, 0.0, 0.5)]
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--target", default=os.environ.get("YOUBOT_TARGET", "127.0.0.1:50051"))
-    ap.add_argument("--token", default=os.environ.get("YOUBOT_TOKEN"))
-    ap.add_argument("--report", help="write a JSON report to this file")
-    ap.add_argument("--no-progress", action="store_true")
+    ap = sc.scenario_parser(__doc__)
+    src = ap.add_mutually_exclusive_group()
+    src.add_argument("--seed", type=int, default=None, help="reset to the generated house of this seed")
+    src.add_argument("--no-reset", action="store_true", help="drive in the current world")
+    ap.add_argument("--min-distance", type=float, default=0.1, metavar="M", help="the robot must move this far")
     args = ap.parse_args()
+    report = sc.Report("demo_drive", args.target)
+    run = report.run("default house" if args.seed is None and not args.no_reset
+                     else f"seed {args.seed}" if args.seed is not None else "current world")
 
-    checks: list[tuple[str, bool, str]] = []
-    with Client(args.target, token=args.token, timeout=20.0) as yb:
-        try:
-            yb.wait_ready(timeout=60)
+    def body():
+        with sc.connect(args) as yb:
+            if not args.no_reset:
+                status = yb.reset(seed=args.seed, cancel_mission=True)
+                report.info["scenario_name"] = status.scenario_name
             t0 = yb.ground_truth()
-            how = "ScriptedDrive mission"
+            report.info["method"] = "ScriptedDrive mission"
             try:
-                m = yb.scripted_drive(progress=not args.no_progress, timeout=120)
-                ok = m.state == mission_pb2.SUCCEEDED
-                checks.append(("mission succeeded", ok, mission_pb2.MissionState.Name(m.state) + (f": {m.error}" if m.error else "")))
+                m = yb.scripted_drive(progress=sc.progress(args), timeout=min(args.timeout, 300.0))
+                run.mission(m)
+                run.check("mission succeeded", m.state == mission_pb2.SUCCEEDED, sc.state_name(m), "SUCCEEDED")
             except YoubotError as e:
                 if e.code != grpc.StatusCode.UNIMPLEMENTED:
                     raise
-                how = "SetBaseVelocity segments"
+                report.info["method"] = "SetBaseVelocity segments"
                 for fwd, lat, yaw, dur in SEGMENTS:
                     yb.drive(fwd, lat, yaw, dur)
             time.sleep(0.5)
             t1 = yb.ground_truth()
-        except MissionInterrupted as e:
-            print(f"interrupted: mission {e.mission.id} cancelled", file=sys.stderr)
-            return 130
-        except YoubotError as e:
-            print(f"error: {e.code.name}: {e.message}", file=sys.stderr)
-            return 1
-    p0, p1 = t0.robot_pose, t1.robot_pose
-    moved = math.hypot(p1.x - p0.x, p1.y - p0.y)
-    turned = abs(math.atan2(math.sin(p1.yaw - p0.yaw), math.cos(p1.yaw - p0.yaw)))
-    contacts = t1.wall_contacts - t0.wall_contacts if t1.wall_contacts >= t0.wall_contacts else t1.wall_contacts
-    checks.append(("robot moved", moved > 0.1, f"{moved:.2f} m"))
-    checks.append(("robot turned", turned > 0.1, f"{math.degrees(turned):.0f} deg"))
-    checks.append(("no wall contact", contacts == 0, f"{contacts} contacts"))
+        p0, p1 = t0.robot_pose, t1.robot_pose
+        moved = math.hypot(p1.x - p0.x, p1.y - p0.y)
+        turned = abs(math.atan2(math.sin(p1.yaw - p0.yaw), math.cos(p1.yaw - p0.yaw)))
+        contacts = t1.wall_contacts - t0.wall_contacts if t1.wall_contacts >= t0.wall_contacts else t1.wall_contacts
+        run.at_least("robot moved", moved, args.min_distance, "{:.2f}", " m")
+        run.at_least("robot turned", math.degrees(turned), 5.0, "{:.0f}", " deg")
+        run.at_most("wall contacts", float(contacts), 0.0, "{:.0f}")
+        run.metrics.update({"moved_m": moved, "turned_rad": turned, "wall_contacts": int(contacts),
+                            "sim_time_s": t1.sim_time - t0.sim_time})
 
-    print(f"\ndemo drive ({how})")
-    width = max(len(c[0]) for c in checks)
-    for name, ok, detail in checks:
-        print(f"  {'PASS' if ok else 'FAIL'}  {name:<{width}}  {detail}")
-    passed = sum(1 for c in checks if c[1])
-    print(f"{passed} passed, {len(checks) - passed} failed")
-    if args.report:
-        with open(args.report, "w", encoding="utf-8") as f:
-            json.dump({"scenario": "demo_drive", "method": how,
-                       "checks": [{"name": n, "passed": ok, "detail": d} for n, ok, d in checks],
-                       "passed": passed == len(checks)}, f, indent=2)
-    return 0 if passed == len(checks) else 1
-
+    return sc.run_scenario(report, args, body)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -1,0 +1,295 @@
+"""Shared parts of the scripted remote test clients (clients/python/scenarios/).
+
+A script connects to a server given by --target host:port (and --token), resets it to a
+house or a seed, runs missions, scores them through GetGroundTruth and records checks in
+a Report. The Report prints a pass/fail table, writes a JSON report (--report FILE) and
+gives the exit code: 0 only if every check passed.
+
+    ap = scenario_parser(__doc__)
+    args = ap.parse_args()
+    report = Report("my_scenario", args.target)
+    with connect(args) as yb:
+        run = report.run("default house")
+        m = yb.explore(progress=progress(args))
+        run.check("mission succeeded", m.state == mission_pb2.SUCCEEDED, state_name(m))
+    return report.finish(args.report)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from .client import DEFAULT_TARGET, Client, MissionSummary, YoubotError
+from ._proto import mission_pb2
+
+EXIT_PASSED = 0
+EXIT_FAILED = 1
+EXIT_ERROR = 2  # the scenario could not run (connection, bad arguments, RPC error)
+EXIT_INTERRUPTED = 130
+
+
+@dataclass
+class Check:
+    name: str
+    passed: bool
+    value: str = ""  # what was measured, human-readable
+    limit: str = ""  # the bar it had to meet
+    number: float | None = None  # the measured figure, for the JSON report
+
+
+@dataclass
+class Run:
+    """One reset + mission sequence inside a scenario (a house, a seed)."""
+
+    name: str
+    checks: list[Check] = field(default_factory=list)
+    metrics: dict[str, Any] = field(default_factory=dict)
+    missions: list[dict] = field(default_factory=list)
+    error: str = ""
+
+    def check(self, name: str, passed: bool, value: str = "", limit: str = "", number: float | None = None) -> bool:
+        self.checks.append(Check(name, bool(passed), value, limit,
+                                 None if number is None or not math.isfinite(number) else float(number)))
+        return bool(passed)
+
+    def at_least(self, name: str, value: float, bar: float, fmt: str = "{:.3f}", unit: str = "") -> bool:
+        return self.check(name, value >= bar, fmt.format(value) + unit, ">= " + fmt.format(bar) + unit, value)
+
+    def at_most(self, name: str, value: float, bar: float, fmt: str = "{:.3f}", unit: str = "") -> bool:
+        return self.check(name, value <= bar, fmt.format(value) + unit, "<= " + fmt.format(bar) + unit, value)
+
+    def mission(self, m: "mission_pb2.Mission") -> MissionSummary:
+        s = MissionSummary.from_proto(m)
+        d = asdict(s)
+        d.pop("mission", None)
+        self.missions.append(d)
+        return s
+
+    def fail(self, message: str) -> None:
+        """The run could not go on (an RPC error): recorded as a failed check."""
+        self.error = message
+        self.check("run completed", False, message)
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.checks) and all(c.passed for c in self.checks) and not self.error
+
+
+class Report:
+    def __init__(self, scenario: str, target: str):
+        self.scenario = scenario
+        self.target = target
+        self.runs: list[Run] = []
+        self.started = time.time()
+        self._t0 = time.monotonic()
+        self.info: dict[str, Any] = {}
+
+    def run(self, name: str) -> Run:
+        r = Run(name)
+        self.runs.append(r)
+        return r
+
+    @property
+    def checks(self) -> list[tuple[Run, Check]]:
+        return [(r, c) for r in self.runs for c in r.checks]
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.runs) and all(r.passed for r in self.runs)
+
+    def table(self) -> str:
+        rows = [("run", "check", "result", "value", "bar")]
+        for r, c in self.checks:
+            rows.append((r.name, c.name, "PASS" if c.passed else "FAIL", _cut(c.value), _cut(c.limit)))
+        widths = [max(len(str(row[i])) for row in rows) for i in range(5)]
+        lines = [f"{self.scenario} against {self.target}"]
+        for i, row in enumerate(rows):
+            lines.append("  " + "  ".join(str(v).ljust(widths[j]) for j, v in enumerate(row)).rstrip())
+            if i == 0:
+                lines.append("  " + "  ".join("-" * w for w in widths))
+        for r in self.runs:
+            if r.error:
+                lines.append(f"  {r.name}: {r.error}")
+        n_pass = sum(1 for _, c in self.checks if c.passed)
+        n_fail = len(self.checks) - n_pass
+        lines.append(f"{n_pass} passed, {n_fail} failed: {'PASSED' if self.passed else 'FAILED'}"
+                     f" ({time.monotonic() - self._t0:.1f} s)")
+        return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        n_pass = sum(1 for _, c in self.checks if c.passed)
+        return {
+            "scenario": self.scenario,
+            "target": self.target,
+            "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(self.started)),
+            "wall_time": round(time.monotonic() - self._t0, 3),
+            "passed": self.passed,
+            "checks_passed": n_pass,
+            "checks_failed": len(self.checks) - n_pass,
+            "info": self.info,
+            "runs": [{"name": r.name, "passed": r.passed, "error": r.error, "metrics": r.metrics,
+                      "missions": r.missions, "checks": [asdict(c) for c in r.checks]} for r in self.runs],
+        }
+
+    def finish(self, report_path: str | None = None, out=None) -> int:
+        """Prints the table, writes the JSON report and returns the exit code."""
+        out = out or sys.stdout
+        print(self.table(), file=out, flush=True)
+        if report_path:
+            folder = os.path.dirname(os.path.abspath(report_path))
+            os.makedirs(folder, exist_ok=True)
+            with open(report_path, "w", encoding="utf-8") as f:
+                json.dump(self.to_dict(), f, indent=2)
+                f.write("\n")
+        return EXIT_PASSED if self.passed else EXIT_FAILED
+
+
+def _cut(text: str, width: int = 48) -> str:
+    text = str(text)
+    return text if len(text) <= width else text[:width - 3] + "..."
+
+
+def scenario_parser(doc: str | None) -> argparse.ArgumentParser:
+    """--target, --token, --report, --no-progress/--progress, --timeout, --wait, --speed."""
+    first = (doc or "").strip().splitlines()[0] if doc else None
+    ap = argparse.ArgumentParser(description=first, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--target", default=os.environ.get("YOUBOT_TARGET", DEFAULT_TARGET),
+                    help="server host:port (env YOUBOT_TARGET, default %(default)s)")
+    ap.add_argument("--token", default=os.environ.get("YOUBOT_TOKEN"), help="bearer token (env YOUBOT_TOKEN)")
+    ap.add_argument("--tls-ca", default=os.environ.get("YOUBOT_TLS_CA") or None, metavar="PEM",
+                    help="connect with TLS, trusting this CA/certificate file (env YOUBOT_TLS_CA)")
+    ap.add_argument("--report", metavar="FILE", help="write the JSON report to FILE")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument("--progress", action="store_true", help="a progress bar even when stderr is not a terminal")
+    ap.add_argument("--timeout", type=float, default=900.0, metavar="S",
+                    help="wall seconds a mission may take before the run fails (default %(default)s)")
+    ap.add_argument("--wait", type=float, default=60.0, metavar="S",
+                    help="how long to wait for the server to be SERVING (default %(default)s)")
+    ap.add_argument("--speed", type=float, default=None, metavar="X",
+                    help="set the sim's real-time factor first (0 = as fast as possible); default: leave it")
+    return ap
+
+
+def progress(args) -> bool:
+    return bool(args.progress or (not args.no_progress and sys.stderr.isatty()))
+
+
+def connect(args) -> Client:
+    c = Client(args.target, token=args.token, timeout=30.0, tls_ca=args.tls_ca)
+    try:
+        c.wait_ready(timeout=args.wait)
+    except BaseException:
+        c.close()
+        raise
+    if args.speed is not None:
+        c.set_speed(args.speed)
+    return c
+
+
+def state_name(m: "mission_pb2.Mission") -> str:
+    name = mission_pb2.MissionState.Name(m.state)
+    return f"{name}: {m.error}" if m.error else name
+
+
+def error_text(e: YoubotError) -> str:
+    return f"{e.code.name}: {e.message}" + (f" [{e.method}]" if e.method else "")
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'3', '1,2,5' or '10-14' (inclusive) -> seeds."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        if "-" in part:
+            a, b = part.split("-", 1)
+            lo, hi = int(a), int(b)
+            if hi < lo or hi - lo > 1000:
+                raise ValueError(f"bad seed range {part!r}")
+            seeds.extend(range(lo, hi + 1))
+        else:
+            seeds.append(int(part))
+    for s in seeds:
+        if not 0 <= s <= 0xFFFFFFFF:
+            raise ValueError(f"seed {s} is outside [0, 4294967295]")
+    if not seeds:
+        raise ValueError("no seeds given")
+    return seeds
+
+
+def add_explore_args(ap: argparse.ArgumentParser, time_budget: float = 180.0) -> None:
+    """The bars of an exploration run (DESIGN.md quality bars by default; the 180 s budget
+    is the default house's)."""
+    ap.add_argument("--mode", default=None, help="localization: GPS_ALWAYS, GPS_PERIODIC, NONE (a, b, c); default: the scenario's")
+    ap.add_argument("--max-duration", type=float, default=300.0, metavar="S",
+                    help="sim seconds after which the mission gives up (default %(default)s)")
+    ap.add_argument("--min-coverage", type=float, default=0.99, metavar="F",
+                    help="fraction of the reachable free area that must be mapped (default %(default)s)")
+    ap.add_argument("--time-budget", type=float, default=time_budget, metavar="S",
+                    help="sim seconds the exploration may take (default %(default)s)")
+    ap.add_argument("--max-contacts", type=int, default=0, metavar="N",
+                    help="robot-wall/table contacts allowed (default %(default)s)")
+    ap.add_argument("--max-position-error", type=float, default=0.25, metavar="M",
+                    help="final localization error allowed, m (default %(default)s)")
+
+
+def score_explore(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
+    """Runs one Explore on the current world and scores it through GetGroundTruth.
+    MissionInterrupted (Ctrl-C) propagates after the mission was cancelled."""
+    t_wall = time.monotonic()
+    sim0 = yb.status().sim_time
+    m = yb.explore(max_duration=args.max_duration, progress=progress(args), timeout=args.timeout)
+    wall = time.monotonic() - t_wall
+    truth = yb.ground_truth()
+    s = run.mission(m)
+    duration = m.explore.duration if m.WhichOneof("result") == "explore" else m.progress.elapsed
+    run.check("mission succeeded", s.succeeded, state_name(m), "SUCCEEDED")
+    run.at_least("coverage", truth.coverage * 100.0, args.min_coverage * 100.0, "{:.1f}", " %")
+    run.at_most("wall contacts", float(truth.wall_contacts), float(args.max_contacts), "{:.0f}")
+    run.at_most("sim duration", duration, args.time_budget, "{:.1f}", " s")
+    run.at_most("position error", truth.position_error, args.max_position_error, "{:.3f}", " m")
+    run.metrics.update({
+        "coverage": truth.coverage,
+        "mapped_free_area_m2": truth.mapped_free_area,
+        "reachable_free_area_m2": truth.reachable_free_area,
+        "explored_area_m2": m.explore.explored_area if m.WhichOneof("result") == "explore" else m.progress.coverage,
+        "path_length_m": m.explore.path_length if m.WhichOneof("result") == "explore" else m.progress.distance_travelled,
+        "sim_duration_s": duration,
+        "wall_time_s": wall,
+        "real_time_factor": (truth.sim_time - sim0) / wall if wall > 0 else 0.0,
+        "wall_contacts": int(truth.wall_contacts),
+        "contact_steps": int(truth.contact_steps),
+        "position_error_m": truth.position_error,
+        "heading_error_rad": truth.heading_error,
+    })
+    return m
+
+
+def run_scenario(report: Report, args, body) -> int:
+    """Runs body(run_holder) and turns Ctrl-C and RPC errors into a failed run: prints the
+    table, writes the report and returns the exit code (0, 1, 2 or 130)."""
+    from .client import MissionInterrupted
+
+    try:
+        body()
+    except MissionInterrupted as e:
+        _last_run(report).fail(f"interrupted: mission {e.mission.id} cancelled")
+        report.finish(args.report)
+        return EXIT_INTERRUPTED
+    except YoubotError as e:
+        _last_run(report).fail(error_text(e))
+        report.finish(args.report)
+        return EXIT_ERROR
+    return report.finish(args.report)
+
+
+def _last_run(report: Report) -> Run:
+    return report.runs[-1] if report.runs else report.run("connect")
