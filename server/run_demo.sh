@@ -94,7 +94,7 @@ EOF
 
 if [[ "${DEMO:-1}" != "0" ]]; then
   echo "run_demo: demo mission (clients/python/scenarios/demo_drive.py)"
-  "$python" "$repo/clients/python/scenarios/demo_drive.py" --target "$grpc_addr" \
+  "$python" "$repo/clients/python/scenarios/demo_drive.py" --target "$grpc_addr" --no-reset \
     || echo "run_demo: the demo mission did not pass; the server keeps running" >&2
 fi
 
