@@ -22,6 +22,17 @@ const FastCorrelativeScanMatcher2D& ConstraintBuilder2D::MatcherFor(int submap_i
   return *cache_.front().second;
 }
 
+double ConstraintBuilder2D::FreeSpaceFraction(const ProbabilityGrid& grid, const PointCloud& points,
+                                              const Rigid2d& pose, double free_space_probability) {
+  if (points.empty()) return 0.0;
+  int on_free = 0;
+  for (const Eigen::Vector2f& p : points) {
+    const Eigen::Array2i cell = grid.limits().CellIndex(pose * Eigen::Vector2d(p.cast<double>()));
+    if (grid.IsKnown(cell) && grid.GetProbability(cell) < free_space_probability) ++on_free;
+  }
+  return static_cast<double>(on_free) / static_cast<double>(points.size());
+}
+
 std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const Submap2D& submap,
                                                            const PointCloud& points,
                                                            const Rigid2d& initial_relative_pose) {
@@ -37,6 +48,12 @@ std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const 
   }
   Rigid2d refined;
   refiner_.Match(found.translation(), found, points, submap.grid(), &refined);
+  if (options_.max_free_space_fraction < 1.0 &&
+      FreeSpaceFraction(submap.grid(), points, refined, options_.free_space_probability) >
+          options_.max_free_space_fraction) {
+    ++num_rejected_free_space_;
+    return std::nullopt;
+  }
   return LoopClosureMatch{submap.local_pose().inverse() * refined, score};
 }
 

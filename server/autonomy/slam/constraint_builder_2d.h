@@ -6,8 +6,12 @@
 // max_constraint_distance, and that the per-submap sampler lets through: (1) express
 // the node's pose in the submap's grid frame; (2) branch-and-bound search of the window
 // around it (FastCorrelativeScanMatcher2D, precomputed once per submap and cached, LRU);
-// (3) reject below min_score; (4) refine with Gauss-Newton on the submap; (5) emit the
-// relative pose submap -> node. The searches run synchronously; the pose graph bounds
+// (3) reject below min_score; (4) refine with Gauss-Newton on the submap; (5) verify
+// free space: reject the match when more than max_free_space_fraction of the node's
+// points fall on cells the submap saw as free (p < free_space_probability): a scan of
+// another place that aliases onto long straight walls (houses, corridors) scores high on
+// the walls it shares but puts its other returns into the submap's known free space;
+// (6) emit the relative pose submap -> node. The searches run synchronously; the pose graph bounds
 // how many run per added node, which keeps a tick's cost bounded.
 #ifndef YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_
 #define YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_
@@ -29,9 +33,16 @@ struct ConstraintBuilderOptions {
   double max_constraint_distance = 15.0; // m, node to submap origin
   double min_score = 0.55;
   AdaptiveVoxelFilterOptions adaptive_voxel_filter{0.9, 100, 50.0};  // the node's points
-  FastCorrelativeScanMatcherOptions fast_correlative_scan_matcher;
+  // The search window bounds how far a closure may move a node from its current
+  // estimate. With a 5 m lidar in a house of straight walls a wide window mostly finds
+  // aliases (a 7 m window: nearly half of the accepted closures were metres off), and
+  // local SLAM drifts far less than 1.5 m between revisits.
+  FastCorrelativeScanMatcherOptions fast_correlative_scan_matcher{1.5, 0.5236, 5, 10.0};
   GaussNewtonScanMatcherOptions gauss_newton_scan_matcher{20.0, 10.0, 1.0, 20, 1e-6};
   int max_cached_submaps = 12;  // precomputed grid stacks kept in memory
+  // Free-space verification of a match (step 5); 1 disables it.
+  double max_free_space_fraction = 0.05;
+  double free_space_probability = 0.45;
 };
 
 // Keeps `ratio` of the pulses, deterministically (Cartographer's FixedRatioSampler).
@@ -73,6 +84,13 @@ class ConstraintBuilder2D {
                                         const Rigid2d& initial_relative_pose);
 
   int num_searches() const { return num_searches_; }
+  // Matches that scored above min_score but failed the free-space check.
+  int num_rejected_free_space() const { return num_rejected_free_space_; }
+
+  // The fraction of `points` (tracking frame) that fall, at `pose` (grid frame), on
+  // cells of `grid` known to be free (p < free_space_probability).
+  static double FreeSpaceFraction(const ProbabilityGrid& grid, const PointCloud& points, const Rigid2d& pose,
+                                  double free_space_probability);
 
  private:
   const FastCorrelativeScanMatcher2D& MatcherFor(int submap_id, const Submap2D& submap);
@@ -81,6 +99,7 @@ class ConstraintBuilder2D {
   GaussNewtonScanMatcher2D refiner_;
   std::list<std::pair<int, std::unique_ptr<FastCorrelativeScanMatcher2D>>> cache_;  // most recent first
   int num_searches_ = 0;
+  int num_rejected_free_space_ = 0;
 };
 
 }  // namespace youbot::autonomy::slam

@@ -75,6 +75,8 @@ template <typename V> void Fields(V& v, ConstraintBuilderOptions& o) {
   v("fast_correlative_scan_matcher", o.fast_correlative_scan_matcher);
   v("gauss_newton_scan_matcher", o.gauss_newton_scan_matcher);
   v("max_cached_submaps", o.max_cached_submaps);
+  v("max_free_space_fraction", o.max_free_space_fraction);
+  v("free_space_probability", o.free_space_probability);
 }
 template <typename V> void Fields(V& v, OptimizationOptions& o) {
   v("max_iterations", o.max_iterations);

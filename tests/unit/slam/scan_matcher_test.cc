@@ -57,6 +57,35 @@ TEST_F(ScanMatcherTest, GaussNewtonRefinesToSubCellAccuracy) {
   EXPECT_NEAR(found.rotation(), truth_.rotation(), 0.005);
 }
 
+// A grid cell stands for every wall position inside it, so the map, and the match,
+// can be off by up to half a cell depending on where the walls fall in their cells;
+// the refinement itself adds no error beyond that.
+TEST_F(ScanMatcherTest, GaussNewtonErrorStaysWithinHalfACellForAnyGridPhase) {
+  GaussNewtonScanMatcherOptions options;
+  options.translation_weight = 0.0;
+  options.rotation_weight = 0.0;
+  options.max_iterations = 100;
+  const GaussNewtonScanMatcher2D matcher(options);
+  const std::vector<Rigid2d> views = {Rigid2d(4.6, 2.6, 0.2), Rigid2d(5.5, 3.4, 1.2), Rigid2d(5.2, 2.5, -0.9),
+                                      Rigid2d(4.7, 3.5, 2.6), Rigid2d(5.8, 2.8, -2.6), Rigid2d(6.5, 3.6, 3.0)};
+  double worst = 0.0;
+  for (const double phase : {0.0, 0.0125, 0.025, 0.0375}) {
+    // phase 0: walls on cell boundaries; 0.025: walls through cell centres.
+    const ProbabilityGrid grid = world_.BuildGrid(views, 0.05, Eigen::Vector2d(-1.0 - phase, -1.0 - phase));
+    Rigid2d found;
+    matcher.Match(truth_.translation(), Rigid2d(truth_.x() + 0.03, truth_.y() - 0.03, truth_.rotation()), points_,
+                  grid, &found);
+    const double error = (found.translation() - truth_.translation()).norm();
+    worst = std::max(worst, error);
+    EXPECT_LT(std::abs(found.x() - truth_.x()), 0.025 + 0.003) << "phase " << phase;
+    EXPECT_LT(std::abs(found.y() - truth_.y()), 0.025 + 0.003) << "phase " << phase;
+    if (phase == 0.025) {
+      EXPECT_LT(error, 0.005);
+    }
+  }
+  EXPECT_GT(worst, 0.01);  // the boundary-aligned grid does shift the match
+}
+
 TEST_F(ScanMatcherTest, GaussNewtonStaysAtTheTruthWithDefaultRegularisation) {
   const GaussNewtonScanMatcher2D matcher;
   Rigid2d found;

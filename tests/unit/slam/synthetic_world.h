@@ -81,11 +81,15 @@ class SyntheticWorld {
     return scan;
   }
 
-  // A probability grid of the world seen from several poses.
-  ProbabilityGrid BuildGrid(const std::vector<Rigid2d>& poses, double resolution = 0.05) const {
+  // A probability grid of the world seen from several poses. A hit marks the cell that
+  // holds it, so a wall is known to its cell only; with the default origin the walls
+  // of Default() (on whole and half metres) run through cell centres, and the grid is
+  // unbiased. An origin on the walls' lines puts them on cell boundaries instead.
+  ProbabilityGrid BuildGrid(const std::vector<Rigid2d>& poses, double resolution = 0.05,
+                            const Eigen::Vector2d& origin = Eigen::Vector2d(-1.025, -1.025)) const {
     MapLimits limits;
     limits.resolution = resolution;
-    limits.origin = Eigen::Vector2d(-1.0, -1.0);
+    limits.origin = origin;
     limits.width = static_cast<int>(14.0 / resolution);
     limits.height = static_cast<int>(12.0 / resolution);
     ProbabilityGrid grid(limits);
