@@ -15,7 +15,7 @@ set(_args ${YOUBOT_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/client_tests.py
 set(_classes YoubotctlUsageTest)
 if(TARGET youbot-server)
   list(APPEND _args --server $<TARGET_FILE:youbot-server>)
-  list(APPEND _classes YoubotctlTest YoubotctlTokenTest)
+  list(APPEND _classes YoubotctlTest YoubotctlTokenTest YoubotctlTlsTest)
   find_program(YOUBOT_NODE node)
   if(YOUBOT_NODE)
     list(APPEND _args --node ${YOUBOT_NODE} --node-dir ${PROJECT_SOURCE_DIR}/clients/node)

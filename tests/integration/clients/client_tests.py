@@ -32,8 +32,11 @@ CONFIG: dict[str, str] = {}  # filled from the command line in main()
 class Server:
     """One youbot-server process on ephemeral ports."""
 
-    def __init__(self, token: str | None = None, start_timeout: float = 90.0):
+    def __init__(self, token: str | None = None, start_timeout: float = 90.0,
+                 extra_args: tuple[str, ...] = (), ctl_args: tuple[str, ...] = ()):
         self.token = token
+        self.extra_args = tuple(extra_args)  # more server flags
+        self.ctl_args = tuple(ctl_args)      # youbotctl flags the health check needs (TLS)
         self.start_timeout = start_timeout
         self.proc: subprocess.Popen | None = None
         self.port = 0
@@ -66,6 +69,7 @@ class Server:
         args = [CONFIG["server"], "--speed", "0", "--grpc-port", "0", "--http-port", "0"]
         if self.token:
             args += ["--token", self.token]
+        args += list(self.extra_args)
         self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL, text=True, start_new_session=True)
         threading.Thread(target=self._read, daemon=True).start()
@@ -74,7 +78,7 @@ class Server:
             self.stop()
             raise RuntimeError(f"youbot-server did not announce its gRPC port in "
                                f"{self.start_timeout:.0f} s:\n{out}")
-        health = ctl(self.target, "health", "--wait", "60", timeout=90)
+        health = ctl(self.target, *self.ctl_args, "health", "--wait", "60", timeout=90)
         if health.returncode != 0:
             out = self.output()
             self.stop()
@@ -131,13 +135,15 @@ class ServerTest(unittest.TestCase):
     """A test class with one server for all its tests."""
 
     token: str | None = None
+    server_args: tuple[str, ...] = ()
+    ctl_args: tuple[str, ...] = ()
     server: Server
 
     @classmethod
     def setUpClass(cls) -> None:
         if not CONFIG["server"]:
             raise RuntimeError("--server is needed for this test class")
-        cls.server = Server(token=cls.token).start()
+        cls.server = Server(token=cls.token, extra_args=cls.server_args, ctl_args=cls.ctl_args).start()
 
     @classmethod
     def tearDownClass(cls) -> None:
@@ -338,6 +344,31 @@ class YoubotctlTokenTest(ServerTest):
                                 capture_output=True, text=True, timeout=30, env=env,
                                 stdin=subprocess.DEVNULL)
         self.assertEqual(result.returncode, 0, describe(result))
+
+
+TLS_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "e2e", "tls")
+TLS_CERT = os.path.join(TLS_DIR, "server.crt")
+
+
+class YoubotctlTlsTest(ServerTest):
+    """youbotctl against a server started with --tls-cert/--tls-key (the e2e test pair)."""
+
+    server_args = ("--tls-cert", TLS_CERT, "--tls-key", os.path.join(TLS_DIR, "server.key"))
+    ctl_args = ("--tls-ca", TLS_CERT)
+
+    def test_tls_ca_connects(self) -> None:
+        result = self.ctl("--tls-ca", TLS_CERT, "state")
+        self.assertRegex(result.stdout, r"(?m)^sim_time\s")
+        self.assertRegex(self.ctl("--tls-ca", TLS_CERT, "gripper", "close").stdout, r"^ok sim_time=")
+
+    def test_plaintext_and_untrusting_clients_fail(self) -> None:
+        self.assertRpcError(ctl(self.server.target, "--deadline", "3", "state"), "UNAVAILABLE")
+        self.assertRpcError(ctl(self.server.target, "--tls", "--deadline", "3", "state"), "UNAVAILABLE")
+
+    def test_a_tls_ca_that_is_not_pem_is_a_usage_error(self) -> None:
+        result = ctl(self.server.target, "--tls-ca", os.path.abspath(__file__), "state")
+        self.assertEqual(result.returncode, 2, describe(result))
+        self.assertIn("--tls-ca", result.stderr)
 
 
 class YoubotctlUsageTest(unittest.TestCase):
