@@ -10,6 +10,7 @@
 #include "server/autonomy/localization/pose_2d.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/explore_behavior.h"
+#include "server/autonomy/missions/identify_tables_behavior.h"
 
 namespace youbot::autonomy {
 
@@ -22,6 +23,10 @@ struct Autonomy::Impl {
   mapping::Mapper mapper;
   control::SafetyLayer safety;
   std::unique_ptr<missions::ExploreBehavior> explore;
+  std::unique_ptr<missions::IdentifyTablesBehavior> identify;
+  missions::IdentifyTablesOptions identify_options;
+  std::vector<TableReport> tables;
+  bool explored = false;
   BehaviorStatus status;
   BaseVelocity previous;
   std::optional<Eigen::Vector2d> lidar_ahead;
@@ -109,7 +114,25 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     s.status = s.explore->status();
     command.base = s.safety.Limit(command.base, estimate.pose);
   }
-  if (s.explore && s.explore->plan_version() != s.seen_plan_version) {
+  if (s.identify && s.identify->status().state == BehaviorState::kRunning) {
+    missions::IdentifyTickInput input;
+    input.time = sensors.time;
+    input.pose = estimate.pose;
+    input.measured = estimate.velocity;
+    input.previous = s.previous;
+    input.dt = dt;
+    input.sensors = &sensors;
+    command = s.identify->Tick(input, s.mapper);
+    s.status = s.identify->status();
+    if (s.status.state == BehaviorState::kSucceeded) s.tables = s.identify->tables();
+    command.base = s.safety.Limit(command.base, estimate.pose);
+    if (s.identify->plan_version() != s.seen_plan_version) {
+      s.seen_plan_version = s.identify->plan_version();
+      ++s.plan_epoch;
+    }
+  }
+  if (s.explore && s.explore->status().state == BehaviorState::kSucceeded) s.explored = true;
+  if (!s.identify && s.explore && s.explore->plan_version() != s.seen_plan_version) {
     s.seen_plan_version = s.explore->plan_version();
     ++s.plan_epoch;
   }
@@ -131,7 +154,13 @@ MapView Autonomy::map() const {
   view.height = grid.geometry().height;
   view.origin = grid.geometry().origin;
   view.cells = grid.ToOccupancy();
-  if (s.explore) {
+  if (s.identify) {
+    view.path = s.identify->path();
+    if (s.identify->goal()) {
+      view.has_goal = true;
+      view.goal = *s.identify->goal();
+    }
+  } else if (s.explore) {
     view.path = s.explore->path();
     for (const auto& f : s.explore->frontiers()) view.frontiers.emplace_back(f.centroid, f.size());
     if (s.explore->goal()) {
@@ -147,6 +176,8 @@ uint64_t Autonomy::map_version() const { return impl_->mapper.grid().version() +
 void Autonomy::StartExplore(const ExploreOptions& options) {
   Impl& s = *impl_;
   if (s.explore) s.explore->Cancel();
+  if (s.identify) s.identify->Cancel();
+  s.identify.reset();
   s.explore = std::make_unique<missions::ExploreBehavior>(s.options.explore, options, s.time,
                                                           s.localizer.odometry().distance_travelled());
   s.seen_plan_version = s.explore->plan_version();
@@ -154,8 +185,30 @@ void Autonomy::StartExplore(const ExploreOptions& options) {
   s.status = s.explore->status();
 }
 
+void Autonomy::StartIdentifyTables() {
+  Impl& s = *impl_;
+  if (s.explore && s.explore->status().state == BehaviorState::kSucceeded) s.explored = true;
+  if (s.explore) s.explore->Cancel();
+  if (s.identify) s.identify->Cancel();
+  s.identify = std::make_unique<missions::IdentifyTablesBehavior>(s.identify_options, s.time);
+  s.seen_plan_version = s.identify->plan_version();
+  ++s.plan_epoch;
+  s.status = s.identify->status();
+}
+
+const std::vector<TableReport>& Autonomy::tables() const { return impl_->tables; }
+
+bool Autonomy::explored() const {
+  const Impl& s = *impl_;
+  return s.explored || (s.explore && s.explore->status().state == BehaviorState::kSucceeded);
+}
+
 void Autonomy::Cancel() {
   Impl& s = *impl_;
+  if (s.identify) {
+    s.identify->Cancel();
+    s.status = s.identify->status();
+  }
   if (s.explore) {
     s.explore->Cancel();
     s.status = s.explore->status();

@@ -61,6 +61,29 @@ struct ExploreOptions {
   double max_duration = 0.0;  // s of sim time, 0 = no limit
 };
 
+// Tables found by the identify-tables behaviour (map frame).
+enum class TableKind { kUnknown, kEmpty, kEasy, kHard };
+enum class ObjectShapeGuess { kUnknown, kBox, kCylinder };
+
+struct ObservedObjectReport {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // m, centre of the object's volume
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();    // m, (base, base, length along its axis)
+  ObjectShapeGuess shape = ObjectShapeGuess::kUnknown;
+  double yaw = 0.0;                                  // rad
+  bool standing = true;
+};
+
+struct TableReport {
+  std::string id;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  double height = 0.0;  // m, of the top
+  TableKind kind = TableKind::kUnknown;
+  double confidence = 0.0;  // 0..1
+  std::string reason;       // the deciding cue, in words
+  std::vector<ObservedObjectReport> objects;
+};
+
 class Autonomy {
  public:
   explicit Autonomy(LocalizationMode mode);
@@ -85,6 +108,13 @@ class Autonomy {
 
   // Starts exploring until no reachable frontier is left.
   void StartExplore(const ExploreOptions& options);
+  // Starts identifying the tables on the current map (see
+  // missions/identify_tables_behavior.h).
+  void StartIdentifyTables();
+  // The tables of the last identification (empty before one finished).
+  const std::vector<TableReport>& tables() const;
+  // True once an exploration finished with no reachable frontier left.
+  bool explored() const;
   // Stops the active behaviour at once; the next Act() commands zero velocity.
   void Cancel();
   // The active (or last) behaviour's status.
@@ -92,6 +122,11 @@ class Autonomy {
 
   // Compute time of the last Observe()+Act() pair, ms of wall time.
   double last_tick_ms() const;
+  // Whether the last Observe() optimised the SLAM pose graph (modes NONE, GPS_PERIODIC).
+  bool last_tick_optimized() const;
+  // The optimised SLAM trajectory, (time, (x, y, yaw)) in the map frame, one per pose-graph
+  // node; empty in GPS_ALWAYS.
+  std::vector<std::pair<double, Eigen::Vector3d>> trajectory() const;
 
   // Wall time (ms) of every global plan of the current (or last) behaviour.
   const std::vector<double>& planning_times_ms() const;
