@@ -2,7 +2,9 @@
 add_library(youbot_server_dashboard STATIC
   dashboard.cc
   commands.cc
-  static_files.cc)
+  static_files.cc
+  map_tiles.cc
+  history.cc)
 target_include_directories(youbot_server_dashboard PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(youbot_server_dashboard PUBLIC youbot_server_runtime youbot_server_missions
   youbot_proto Boost::boost nlohmann_json::nlohmann_json Threads::Threads)

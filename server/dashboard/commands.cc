@@ -169,6 +169,29 @@ v1::CommandReply CommandHandler::Execute(const std::string& text) {
     }
     return finish(st, "mission " + m.id() + " started");
   }
+  if (command == "start_identify_tables" || command == "start_transfer_objects") {
+    std::string request_id;
+    if (auto s = String(j, "request_id", MissionRunner::kMaxRequestIdBytes, &request_id); !s.ok())
+      return finish(s, "");
+    if (command == "start_transfer_objects") {
+      for (const char* key : {"source", "target"}) {
+        std::string kind;
+        if (auto s = String(j, key, 16, &kind); !s.ok()) return finish(s, "");
+        for (auto& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+        const bool ok = kind.empty() || (std::string(key) == "source" ? (kind == "EASY" || kind == "HARD")
+                                                                      : kind == "EMPTY");
+        if (!ok)
+          return finish(Invalid(std::string(key) == "source" ? "source must be EASY or HARD"
+                                                             : "target must be EMPTY"), "");
+      }
+    }
+    // The same answer as MissionService until these missions exist in the server.
+    return finish({grpc::StatusCode::UNIMPLEMENTED,
+                   std::string(command == "start_identify_tables" ? "IdentifyTables" : "TransferObjects") +
+                       " is not implemented in this server version yet; Explore and ScriptedDrive "
+                       "are available"},
+                  "");
+  }
   if (command == "cancel_mission") {
     std::string id;
     if (auto s = String(j, "mission_id", 128, &id); !s.ok()) return finish(s, "");
@@ -180,7 +203,8 @@ v1::CommandReply CommandHandler::Execute(const std::string& text) {
   }
   return finish(Invalid("unknown command '" + command +
                         "'; use estop, release_estop, reset, set_speed, pause, resume, "
-                        "start_explore, scripted_drive or cancel_mission"),
+                        "start_explore, start_identify_tables, start_transfer_objects, scripted_drive or "
+                        "cancel_mission"),
                 "");
 }
 

@@ -14,6 +14,8 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "server/dashboard/commands.h"
+#include "server/dashboard/history.h"
+#include "server/dashboard/map_tiles.h"
 #include "server/dashboard/static_files.h"
 
 namespace youbot::server::dashboard {
@@ -27,12 +29,24 @@ using tcp = net::ip::tcp;
 using Clock = std::chrono::steady_clock;
 using Frame = std::shared_ptr<const std::string>;
 
-enum SlotKind { kScene, kStatus, kMap, kMission, kState, kPoses, kNumSlots };
+enum SlotKind { kScene, kHistory, kStatus, kMission, kState, kPoses, kNumSlots };
 constexpr size_t kMaxQueuedEvents = 32;
 constexpr size_t kMaxQueuedReplies = 16;
 constexpr int kMaxPendingCommands = 8;
 constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
 constexpr auto kHttpTimeout = std::chrono::seconds(30);
+constexpr auto kPollPeriod = std::chrono::milliseconds(5);  // how often the Hub is looked at
+constexpr size_t kHistoryMissions = 20;
+
+// The map as a viewer may get it: the full snapshot, and the changed tiles against the
+// version before (when the grid kept its shape). A viewer gets the tiles only when it
+// has exactly that version; otherwise the full frame.
+struct MapOffer {
+  Frame full;
+  Frame delta;
+  uint64_t version = 0;
+  uint64_t base = 0;
+};
 
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -74,6 +88,8 @@ struct Dashboard::Impl {
   void DoAccept();
   void Tick();
   void Offer(SlotKind kind, const Frame& frame);
+  void OfferMap(const std::shared_ptr<const v1::MapSnapshot>& map);
+  Frame HistoryFrame();
   size_t ViewerCount();
   void AddViewer(const std::shared_ptr<WsSession>& s) { viewers.push_back(s); }
   void InitialFrames(WsSession& s);
@@ -96,9 +112,12 @@ struct Dashboard::Impl {
   // io thread only
   std::vector<std::weak_ptr<WsSession>> viewers;
   std::array<Frame, kNumSlots> latest{};
+  MapOffer latest_map;
+  std::shared_ptr<const v1::MapSnapshot> prev_map;
+  History history;
   uint64_t scene_v = 0, status_v = 0, map_v = 0, state_v = 0, poses_v = 0, mission_v = 0;
   uint64_t event_seq = 0;
-  Clock::time_point last_status{};
+  Clock::time_point last_status{}, last_state{}, last_poses{};
 };
 
 // One /ws viewer. Lives on the io thread; owned by its pending async operations.
@@ -122,6 +141,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void Offer(SlotKind kind, const Frame& frame) {
     if (closed_ || !frame) return;
     slots_[kind] = frame;
+    Kick();
+  }
+  void OfferMap(const MapOffer& map) {
+    if (closed_ || !map.full) return;
+    map_ = map;
     Kick();
   }
   void OfferEvent(const Frame& frame) {
@@ -164,9 +188,16 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
       replies_.pop_front();
       return f;
     }
-    for (int k : {kScene, kStatus, kMap, kMission}) {
+    for (int k : {kScene, kHistory, kStatus}) {
       if (slots_[k]) return std::exchange(slots_[k], nullptr);
     }
+    if (map_.full) {
+      MapOffer m = std::exchange(map_, MapOffer{});
+      const bool tiles = m.delta && m.base == sent_map_version_;
+      sent_map_version_ = m.version;
+      return tiles ? m.delta : m.full;
+    }
+    if (slots_[kMission]) return std::exchange(slots_[kMission], nullptr);
     if (!events_.empty()) {
       Frame f = events_.front();
       events_.pop_front();
@@ -250,6 +281,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   http::request<http::string_body> req_;
   beast::flat_buffer rbuf_;
   std::array<Frame, kNumSlots> slots_{};
+  MapOffer map_;
+  uint64_t sent_map_version_ = 0;  // the grid this viewer has
   std::deque<Frame> events_, replies_;
   Frame in_flight_;
   bool writing_ = false;
@@ -402,8 +435,39 @@ void Dashboard::Impl::Offer(SlotKind kind, const Frame& frame) {
     if (auto s = w.lock()) s->Offer(kind, frame);
 }
 
+void Dashboard::Impl::OfferMap(const std::shared_ptr<const v1::MapSnapshot>& map) {
+  if (!map) {
+    latest_map = {};
+    prev_map = nullptr;
+    return;
+  }
+  MapOffer offer;
+  offer.version = map->version();
+  offer.full = MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_map() = *map; });
+  if (prev_map) {
+    if (auto update = DiffMaps(*prev_map, *map)) {
+      offer.base = prev_map->version();
+      offer.delta = MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_map_update() = std::move(*update); });
+    }
+  }
+  prev_map = map;
+  latest_map = offer;
+  for (const auto& w : viewers)
+    if (auto s = w.lock()) s->OfferMap(offer);
+}
+
+Frame Dashboard::Impl::HistoryFrame() {
+  return MakeFrame([&](v1::DashboardFrame& f) {
+    v1::DashboardHistory* h = f.mutable_history();
+    *h = history.ToProto();
+    for (v1::Mission& m : missions.List(kHistoryMissions)) *h->add_missions() = std::move(m);
+  });
+}
+
 void Dashboard::Impl::InitialFrames(WsSession& s) {
   for (int k = 0; k < kNumSlots; ++k) s.Offer(static_cast<SlotKind>(k), latest[k]);
+  s.Offer(kHistory, HistoryFrame());
+  s.OfferMap(latest_map);  // the full grid: a new viewer has no version yet
 }
 
 std::string Dashboard::Impl::StatusJson() {
@@ -427,7 +491,9 @@ std::string Dashboard::Impl::StatusJson() {
   out += ",\"mission\":";
   if (auto m = missions.Latest()) out += ToJson(*m);
   else out += "null";
-  out += "}\n";
+  out += ",\"auth\":{\"token_required\":";
+  out += opt.token.empty() ? "false" : "true";
+  out += "}}\n";
   return out;
 }
 
@@ -448,20 +514,37 @@ void Dashboard::Impl::Tick() {
 
   if (auto [scene, v] = hub.scene.GetWithVersion(); v != scene_v) {
     scene_v = v;
-    if (scene) Offer(kScene, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_scene() = *scene; }));
+    if (scene) {
+      history.OnScene(*scene);
+      Offer(kScene, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_scene() = *scene; }));
+    }
   }
   if (auto [map, v] = hub.map.GetWithVersion(); v != map_v) {
     map_v = v;
-    if (map) Offer(kMap, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_map() = *map; }));
-    else latest[kMap] = nullptr;
+    if (map) history.OnMap(*map, FreeArea(map->grid()));
+    OfferMap(map);
   }
-  if (auto [state, v] = hub.state.GetWithVersion(); v != state_v) {
-    state_v = v;
-    if (state) Offer(kState, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_state() = *state; }));
+  // Poses and state go out as soon as the sim publishes them, at most once per
+  // frame_period each (at speed 0 the sim publishes states far faster than a page draws).
+  if (now - last_state >= opt.frame_period) {
+    if (auto [state, v] = hub.state.GetWithVersion(); v != state_v) {
+      state_v = v;
+      last_state = now;
+      if (state) {
+        history.OnState(*state);
+        Offer(kState, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_state() = *state; }));
+      }
+    }
   }
-  if (auto [poses, v] = hub.poses.GetWithVersion(); v != poses_v) {
-    poses_v = v;
-    if (poses) Offer(kPoses, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_poses() = *poses; }));
+  if (now - last_poses >= opt.frame_period) {
+    if (auto [poses, v] = hub.poses.GetWithVersion(); v != poses_v) {
+      poses_v = v;
+      last_poses = now;
+      if (poses) {
+        history.OnPoses(*poses);
+        Offer(kPoses, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_poses() = *poses; }));
+      }
+    }
   }
   if (auto [status, v] = hub.status.GetWithVersion();
       v != status_v && (now - last_status >= kStatusPeriod || status_v == 0)) {
@@ -483,7 +566,7 @@ void Dashboard::Impl::Tick() {
     for (const auto& w : viewers)
       if (auto s = w.lock()) s->OfferEvent(frame);
   }
-  timer.expires_after(opt.frame_period);
+  timer.expires_after(std::min<Clock::duration>(kPollPeriod, opt.frame_period));
   timer.async_wait([this](beast::error_code ec) {
     if (!ec) Tick();
   });

@@ -1,12 +1,16 @@
 // Dashboard: the Boost.Beast HTTP + WebSocket gateway, on its own io thread.
 //
 // HTTP serves web/ (and /proto/*.proto), GET /api/status as JSON, and upgrades /ws.
-// Each /ws viewer gets binary DashboardFrames: on connect the SceneModel, the status and
-// the full map; then BodyPoses and RobotState (up to 50 Hz), the map when it changed,
-// the status (4 Hz), mission changes and events. Every viewer has a latest-wins slot per
+// Each /ws viewer gets binary DashboardFrames: on connect the SceneModel, the history
+// (trajectory, coverage, tick times and missions since the Reset), the status and the
+// full map; then BodyPoses and RobotState (each at most once per frame_period, sent
+// within a poll period of the sim publishing them), the map when it changed (as the
+// changed 32x32 tiles when the viewer has the version before, else the full grid), the
+// status (4 Hz), mission changes and events. Every viewer has a latest-wins slot per
 // frame kind, so a slow viewer skips frames; one whose write makes no progress for the
 // stall timeout is dropped. The sim thread never waits for viewers: the gateway polls
-// the Hub. Text frames are JSON commands (see commands.h), answered by CommandReply.
+// the Hub every 5 ms. Text frames are JSON commands (see commands.h), answered by
+// CommandReply.
 #ifndef YOUBOT_SERVER_DASHBOARD_DASHBOARD_H_
 #define YOUBOT_SERVER_DASHBOARD_DASHBOARD_H_
 

@@ -1,6 +1,7 @@
 // Browser test of the dashboard: the real youbot-server at --speed 1 on ephemeral ports,
 // the page in headless Debian chromium driven by playwright-core, checks through the
 // page's test hooks (window.youbot), its canvas pixels, and the gRPC API (Python CLI).
+// Writes 1280x800 screenshots of the map view and the 3D view mid-exploration.
 //
 //   YOUBOT_SERVER=build/server/app/youbot-server node --test tests/browser/
 //
@@ -108,7 +109,9 @@ before(async () => {
   context = await chromium.launchPersistentContext(userDataDir, {
     executablePath: chromiumPath,
     headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+    // WebGL for the 3D view on the CPU (SwiftShader), as there is no GPU.
+    args: ['--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+      '--ignore-gpu-blocklist', '--disable-quic', '--no-first-run',
       '--disable-background-networking', '--disable-component-update', '--disable-sync'],
     viewport: { width: 1280, height: 800 },
     deviceScaleFactor: 1,
@@ -191,16 +194,150 @@ test('driving with the Python CLI moves the robot in the page', async () => {
   }, p0, { timeout: 10000 });
 });
 
-test('E-STOP button latches the e-stop, seen through gRPC GetState; Release clears it', async () => {
+test('map view, 3D scene and mission panel render', async () => {
+  await page.waitForFunction(() => window.youbot.frames.map > 0 && window.youbot.lastMap
+    && window.youbot.store.mapToWorld && window.youbot.layerStats.inflationCells > 0, null, { timeout: 30000 });
+  const m = await page.evaluate(() => {
+    const y = window.youbot;
+    const g = y.lastMap.grid;
+    return {
+      w: g.width, h: g.height, cells: g.data.length, stats: { ...y.layerStats },
+      history: !!y.lastHistory, missionButtons: ['explore-button', 'identify-button', 'transfer-button', 'cancel-button', 'estop-button']
+        .every((id) => { const b = document.querySelector(`[data-testid="${id}"]`); return b && b.offsetWidth > 0; }),
+      estopHeight: document.querySelector('[data-testid="estop-button"]').offsetHeight,
+      scale: y.scaleBar,
+    };
+  });
+  assert.ok(m.w > 10 && m.h > 10 && m.cells === m.w * m.h, `grid ${m.w}x${m.h}, ${m.cells} cells`);
+  assert.ok(m.stats.inflationCells > 0, 'inflation zone drawn');
+  assert.ok(m.history, 'history frame received on connect');
+  assert.ok(m.missionButtons, 'mission panel buttons shown');
+  assert.ok(m.estopHeight >= 48, `E-STOP is large (${m.estopHeight} px)`);
+  assert.ok(m.scale && m.scale.pixels > 40, 'scale bar drawn');
+  // Layer toggles: switching the map layer off removes the grid from the canvas.
+  await page.click('[data-layer="inflation"]');
+  await page.waitForFunction(() => window.youbot.layerStats.inflationCells === undefined);
+  await page.click('[data-layer="inflation"]');
+  await page.waitForFunction(() => window.youbot.layerStats.inflationCells > 0);
+
+  // The 3D view: built from the SceneModel, drawn by WebGL.
+  await page.click('[data-testid="tab-3d"]');
+  await page.waitForFunction(() => window.youbot.view3d && window.youbot.view3d.meshes > 10 && window.youbot.view3d.frames > 2,
+    null, { timeout: 20000 });
+  const v = await page.evaluate(() => ({
+    meshes: window.youbot.view3d.meshes,
+    bodies: window.youbot.view3d.bodies.length,
+    lit: window.youbot.view3d.coverage(),
+    error: window.youbot.view3d.error,
+  }));
+  assert.equal(v.error, null);
+  assert.ok(v.bodies === await page.evaluate(() => window.youbot.scene.bodyNames.length), 'a group per body');
+  assert.ok(v.lit > 0.2, `3D canvas is drawn (${(100 * v.lit).toFixed(0)} % of samples lit)`);
+  // Bodies move with the streamed poses: the base group follows the truth.
+  const b = await page.evaluate(() => {
+    const y = window.youbot;
+    const g = y.view3d.bodies[y.store.baseBody];
+    const t = y.store.truthPose();
+    return { gx: g.position.x, gy: g.position.y, tx: t.x, ty: t.y };
+  });
+  assert.ok(Math.hypot(b.gx - b.tx, b.gy - b.ty) < 0.2, `3D base at truth: ${JSON.stringify(b)}`);
+  await page.click('[data-testid="tab-map"]');
+  assert.deepEqual(pageErrors, []);
+});
+
+test('Explore started from the page raises coverage; map streams as tiles', async () => {
+  // Faster than real time, set from the page's scenario controls.
+  await page.fill('[data-testid="speed-input"]', '3');
+  await page.click('[data-testid="speed-button"]');
+  await page.waitForFunction(() => window.youbot.lastStatus && window.youbot.lastStatus.speed === 3);
+  const a0 = await page.evaluate(() => window.youbot.store.freeArea || 0);
+  await page.click('[data-testid="explore-button"]');
+  await page.waitForFunction(() => window.youbot.replies.some((r) => r.command === 'start_explore'));
+  const reply = await page.evaluate(() => window.youbot.replies.find((r) => r.command === 'start_explore'));
+  assert.ok(reply.ok, `start_explore reply: ${JSON.stringify(reply)}`);
+  await page.waitForFunction(() => document.querySelector('[data-testid="mission"]').dataset.state === 'RUNNING');
+  await page.waitForFunction((a) => (window.youbot.store.freeArea || 0) > a + 8 && window.youbot.store.mapUpdates > 2,
+    a0, { timeout: 90000, polling: 250 });
+  const r = await page.evaluate(() => ({
+    area: window.youbot.store.freeArea,
+    updates: window.youbot.store.mapUpdates,
+    misses: window.youbot.store.mapMisses,
+    coverage: window.youbot.store.coverage.length,
+    traj: window.youbot.layerStats.trajectory || 0,
+    frontiers: window.youbot.lastMap.frontiers.length,
+    chart: window.youbot.charts.coverage,
+    ticks: window.youbot.charts.ticks,
+  }));
+  assert.ok(r.area > a0 + 8, `coverage rose from ${a0.toFixed(1)} to ${r.area.toFixed(1)} m²`);
+  assert.ok(r.updates > 2, `tile updates applied: ${r.updates} (misses ${r.misses})`);
+  assert.ok(r.traj > 5, `driven trajectory drawn (${r.traj} points)`);
+  assert.ok(r.chart && r.chart.points > 2, 'coverage plot has points');
+  assert.ok(r.ticks && r.ticks.count > 10 && r.ticks.p99 > 0, `tick histogram: ${JSON.stringify(r.ticks)}`);
+  // Screenshots mid-exploration: the map view and the 3D view.
+  fs.mkdirSync(artifacts, { recursive: true });
+  await page.evaluate(() => window.youbot.view.fitScene());
+  await page.waitForTimeout(400);
+  let png = await page.screenshot({ path: path.join(artifacts, 'map-exploring.png') });
+  assert.equal(png.readUInt32BE(16), 1280);
+  assert.equal(png.readUInt32BE(20), 800);
+  await page.click('[data-testid="tab-3d"]');
+  await page.waitForTimeout(600);
+  png = await page.screenshot({ path: path.join(artifacts, 'view3d.png') });
+  assert.equal(png.readUInt32BE(16), 1280);
+  assert.equal(png.readUInt32BE(20), 800);
+  await page.click('[data-testid="tab-map"]');
+});
+
+test('E-STOP from the page stops the robot, seen through gRPC GetState', async () => {
   await page.click('[data-testid="estop-button"]');
-  const st = await pollCli(['state'], (s) => s.emergency_stopped === true, 10000, 'emergency_stopped true');
+  const st = await pollCli(['state'], (s) => {
+    const v = s.measured_velocity || {};
+    return s.emergency_stopped === true && Math.hypot(v.forward || 0, v.lateral || 0) < 0.02
+      && Math.abs(v.yaw_rate || 0) < 0.05;
+  }, 15000, 'emergency_stopped and the base at rest');
   assert.equal(st.emergency_stopped, true);
+  const c = st.commanded_velocity || {};
+  assert.equal(Math.hypot(c.forward || 0, c.lateral || 0, c.yaw_rate || 0), 0, 'no velocity commanded');
   await page.waitForFunction(() => document.querySelector('[data-testid="estop-state"]').dataset.estopped === 'true');
   const reply = await page.evaluate(() => window.youbot.replies.find((r) => r.command === 'estop'));
   assert.ok(reply && reply.ok, `estop reply: ${JSON.stringify(reply)}`);
+  // The exploration was canceled by the e-stop.
+  await page.waitForFunction(() => {
+    const li = document.querySelector('[data-testid="mission-list"] li');
+    return li && li.dataset.state === 'CANCELED';
+  });
+});
+
+test('reload restores the map, trajectory, missions and e-stop state', async () => {
+  const before = await page.evaluate(() => ({
+    traj: window.youbot.store.trajectory.length,
+    missions: window.youbot.store.missionList().map((m) => m.id),
+    version: Number(window.youbot.lastMap.version),
+  }));
+  await page.reload();
+  await page.waitForFunction(() => window.youbot && window.youbot.connected && window.youbot.lastHistory
+    && window.youbot.frames.map > 0 && window.youbot.lastState, null, { timeout: 20000 });
+  await page.waitForFunction(() => document.querySelector('[data-testid="mission-list"] li'));
+  const after = await page.evaluate(() => ({
+    traj: window.youbot.store.trajectory.length,
+    coverage: window.youbot.store.coverage.length,
+    missions: window.youbot.store.missionList().map((m) => m.id),
+    listed: document.querySelectorAll('[data-testid="mission-list"] li').length,
+    version: Number(window.youbot.lastMap.version),
+    estop: document.querySelector('[data-testid="estop-state"]').dataset.estopped,
+    area: window.youbot.store.freeArea,
+  }));
+  assert.ok(after.traj >= Math.min(10, before.traj), `trajectory restored: ${after.traj} points (had ${before.traj})`);
+  assert.ok(after.coverage > 0, 'coverage series restored');
+  for (const id of before.missions) assert.ok(after.missions.includes(id), `mission ${id} listed after reload`);
+  assert.ok(after.listed >= 1);
+  assert.ok(after.version >= before.version, `map restored at v${after.version}`);
+  assert.ok(after.area > 5, `map has ${after.area} m² known free`);
+  assert.equal(after.estop, 'true', 'e-stop state shown after reload');
   await page.click('[data-testid="release-button"]');
   await pollCli(['state'], (s) => s.emergency_stopped === false, 10000, 'emergency_stopped false');
   await page.waitForFunction(() => document.querySelector('[data-testid="estop-state"]').dataset.estopped === 'false');
+  assert.deepEqual(pageErrors, []);
 });
 
 test('page reconnects after the socket drops', async () => {

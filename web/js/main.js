@@ -1,11 +1,24 @@
 // youbot dashboard: entry point. Loads the schema, opens the WebSocket, keeps the store,
-// draws the map view and runs the side panel. Test hooks live on window.youbot.
+// draws the map view and the 3D view and runs the side panel. Test hooks live on
+// window.youbot.
 
 import { Schema, PAYLOAD_KINDS, toNum } from './schema.js';
 import { Connection } from './connection.js';
 import { Store } from './store.js';
 import { MapView } from './mapview.js';
 import { Panel } from './panel.js';
+
+// three.js is loaded on its own, so the page works (without the 3D view) if it cannot.
+let view3d = null;
+async function load3D(container, store) {
+  try {
+    const { View3D } = await import('./view3d.js');
+    view3d = new View3D(container, store);
+  } catch (err) {
+    hooks.view3dError = String(err.message || err);
+  }
+  return view3d;
+}
 
 const store = new Store();
 const frames = Object.fromEntries(PAYLOAD_KINDS.map((k) => [k, 0]));
@@ -35,6 +48,9 @@ const hooks = {
   get robotPose() { return view.robotPose; },
   get scaleBar() { return view.scaleBar; },
   get lidarHits() { return view.lidarHits || 0; },
+  get layerStats() { return view.stats; },
+  get view3d() { return view3d; },
+  get charts() { return panel.charts; },
   sent: [],
   store,
   view,
@@ -46,6 +62,7 @@ let conn = null;
 let schema = null;
 const panel = new Panel({ store, view, hooks, send: (cmd) => sendCommand(cmd) });
 hooks.panel = panel;
+panel.onView = (name) => { if (view3d) view3d.setVisible(name !== 'map'); };
 
 let nextId = 1;
 // Sends one JSON command with the token and a fresh id; the server answers with a
@@ -91,6 +108,7 @@ function onFrame(buffer, text) {
   const { kind, frame, payload } = decoded;
   frames[kind] = (frames[kind] || 0) + 1;
   store.lastPublish = frame.publish_wall_time || 0;
+  if (kind === 'poses' || kind === 'state') panel.noteLatency(frame.publish_wall_time);
   switch (kind) {
     case 'scene':
       store.setScene(payload);
@@ -99,18 +117,27 @@ function onFrame(buffer, text) {
       break;
     case 'poses':
       store.setPoses(payload);
+      panel.notePoses();
       break;
     case 'state':
-      store.state = payload;
+      store.onState(payload);
       hooks.lastState = payload;
       panel.noteState(payload);
       break;
     case 'map':
-      store.map = payload;
-      hooks.lastMap = payload;
+      store.setMap(payload);
+      hooks.lastMap = store.map;
+      break;
+    case 'map_update':
+      store.applyMapUpdate(payload);
+      hooks.lastMap = store.map;
+      break;
+    case 'history':
+      store.setHistory(payload);
+      hooks.lastHistory = payload;
       break;
     case 'mission':
-      store.mission = payload;
+      store.setMission(payload);
       hooks.lastMission = payload;
       panel.noteMission(payload);
       break;
@@ -133,7 +160,10 @@ function onFrame(buffer, text) {
     default:
       break;
   }
-  if (kind === 'scene' || kind === 'poses' || kind === 'state' || kind === 'map') view.requestDraw();
+  if (kind === 'scene' || kind === 'poses' || kind === 'state' || kind === 'map' || kind === 'map_update' || kind === 'history') {
+    view.requestDraw();
+    if (view3d) view3d.requestDraw();
+  }
   panel.requestUpdate();
 }
 
@@ -143,6 +173,7 @@ async function boot() {
     schema = await Schema.load();
     hooks.schemaLoaded = true;
     panel.setSchema(schema);
+    view.kindName = (k) => schema.enumName(schema.TableKind, k);
   } catch (err) {
     panel.banner(`Could not load the protocol schema: ${err.message}`);
     panel.log('error', `schema: ${err.message}`);
@@ -163,6 +194,29 @@ async function boot() {
   hooks.conn = conn;
   conn.start();
   view.requestDraw();
+  fetch('api/status', { cache: 'no-store' }).then((r) => r.json()).then((j) => {
+    hooks.tokenRequired = !!(j.auth && j.auth.token_required);
+    panel.setTokenRequired(hooks.tokenRequired);
+  }).catch(() => {});
 }
+
+load3D(document.querySelector('[data-testid="view3d"]'), store).then((v3) => {
+  const q = (id) => document.querySelector(`[data-testid="${id}"]`);
+  if (v3 && v3.renderer) {
+    q('follow3d').addEventListener('click', () => {
+      v3.follow = !v3.follow;
+      q('follow3d').setAttribute('aria-pressed', String(v3.follow));
+      v3.requestDraw();
+    });
+    q('frame3d').addEventListener('click', () => {
+      v3.follow = false;
+      q('follow3d').setAttribute('aria-pressed', 'false');
+      v3.frameScene();
+      v3.requestDraw();
+    });
+    q('map3d').addEventListener('change', (e) => { v3.showMap = e.target.checked; v3.requestDraw(); });
+  }
+  panel.setView((location.hash || '#map').slice(1));
+});
 
 boot();

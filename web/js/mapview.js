@@ -1,13 +1,21 @@
 // Top-down 2D view on a canvas: the scene's geoms at their body poses, the occupancy
-// grid (nearest-neighbour, sharp at any zoom), the planned path and frontiers, the lidar
-// hits and the robot. World frame: x right, y up, metres. Mouse: drag pans, wheel zooms
-// about the cursor, double-click fits the house.
+// grid and its inflation zone (nearest-neighbour, sharp at any zoom), the planned path,
+// frontiers, the driven trajectory, tables and objects, the lidar hits, the estimated
+// pose with its covariance ellipse and the true pose as a ghost. World frame: x right,
+// y up, metres. Mouse: drag pans, wheel zooms about the cursor, double-click fits.
 
 import { GEOM, compose, footprint, quatYaw } from './geometry.js';
 
 // youBot base (DESIGN.md): 0.57 x 0.36 m.
 const BASE_LENGTH = 0.57;
 const BASE_WIDTH = 0.36;
+// The autonomy's costmap radii (server/autonomy/mapping/costmap.h, CostmapOptions
+// defaults): the robot centre may not come closer than lethal to an occupied cell, may
+// not turn in place within circumscribed, and costs fade out at inflation.
+export const INFLATION = { lethal: 0.25, circumscribed: 0.36, inflation: 0.8 };
+// 95 % of a 2D Gaussian lies inside 2.447 sigma.
+const ELLIPSE_SIGMA = 2.447;
+const KIND_COLORS = { EMPTY: '#3fb950', EASY: '#4da3ff', HARD: '#f0883e' };
 
 export const COLORS = {
   background: '#0b0f14',
@@ -20,6 +28,10 @@ export const COLORS = {
   path: '#3fd0c9',
   frontier: '#d36cff',
   goal: '#3fd0c9',
+  trajectory: '#f2cc60',
+  truth: '#e6edf3',
+  covariance: '#f2cc60',
+  table: '#c9d4e3',
   text: '#c9d4e3',
   textDim: '#7d8898',
 };
@@ -46,8 +58,13 @@ export class MapView {
     this.scale = 40; // px per metre (CSS px)
     this.center = [0, 0]; // world point at the canvas centre
     this.follow = false;
-    this.poseSource = 'auto'; // 'auto' | 'truth' | 'estimate'
-    this.layers = { scene: true, map: true, lidar: true, path: true, frontiers: true, robot: true, grid: true };
+    this.poseSource = 'auto'; // 'auto' (estimate once aligned) | 'truth' | 'estimate'
+    this.layers = {
+      scene: true, map: true, inflation: true, lidar: true, path: true, frontiers: true,
+      trajectory: true, tables: true, objects: true, robot: true, covariance: true, truth: true, grid: true,
+    };
+    this.kindName = (k) => String(k); // set by main.js from the schema
+    this.stats = {}; // what the last draw put on each layer, for tests
     this.draws = 0;
     this.robotScreen = null; // CSS px of the drawn robot centre
     this.robotPose = null;
@@ -57,6 +74,8 @@ export class MapView {
     this._mapCanvas = null;
     this._mapVersion = -1;
     this._mapObj = null;
+    this._inflCanvas = null;
+    this._inflVersion = -1;
     this._installInput();
     new ResizeObserver(() => this.requestDraw()).observe(canvas);
   }
@@ -186,7 +205,7 @@ export class MapView {
     let primary = null;
     if (this.poseSource === 'estimate') primary = estPose || truthPose;
     else if (this.poseSource === 'truth') primary = truthPose || estPose;
-    else primary = truthPose || estPose;
+    else primary = (st.mapToWorld && estPose) || truthPose || estPose;
     return { primary, truth: truthPose, estimate: estPose };
   }
 
@@ -223,16 +242,26 @@ export class MapView {
       fn();
       ctx.restore();
     };
+    this.stats = {};
     if (this.layers.map) inMapFrame(() => this._drawMap(ctx));
+    if (this.layers.inflation) inMapFrame(() => this._drawInflation(ctx));
     if (this.layers.scene) this._drawScene(ctx, px);
+    if (this.layers.trajectory) inMapFrame(() => this._drawTrail(ctx, this.store.trajectory, COLORS.trajectory, px, 'trajectory'));
+    if (this.layers.truth) this._drawTrail(ctx, this.store.truthTrajectory, COLORS.truth, px, 'truthTrajectory', [4 * px, 4 * px]);
     if (this.layers.path || this.layers.frontiers) inMapFrame(() => this._drawPlan(ctx, px));
+    if (this.layers.tables || this.layers.objects) inMapFrame(() => this._drawTables(ctx, px));
     if (this.layers.lidar && poses.primary) this._drawLidar(ctx, poses.primary, px);
     this.robotScreen = null;
     this.robotPose = poses.primary;
+    if (this.layers.covariance) inMapFrame(() => this._drawCovariance(ctx, px));
     if (this.layers.robot) {
-      if (poses.estimate && poses.primary && poses.primary !== poses.estimate &&
-          Math.hypot(poses.estimate.x - poses.primary.x, poses.estimate.y - poses.primary.y) > 0.02) {
-        this._drawRobot(ctx, poses.estimate, px, true);
+      // The other pose as a ghost: the truth (when ground truth is shown) behind the
+      // estimate, or the estimate behind the truth.
+      const ghost = poses.primary === poses.truth ? poses.estimate : (this.layers.truth ? poses.truth : null);
+      if (ghost && poses.primary && Math.hypot(ghost.x - poses.primary.x, ghost.y - poses.primary.y) > 0.02 ||
+          ghost && poses.primary && Math.abs(ghost.yaw - poses.primary.yaw) > 0.03) {
+        this._drawRobot(ctx, ghost, px, ghost === poses.truth ? 'truth' : 'estimate');
+        this.stats.ghost = ghost === poses.truth ? 'truth' : 'estimate';
       }
       if (poses.primary) {
         this._drawRobot(ctx, poses.primary, px, false);
@@ -300,6 +329,208 @@ export class MapView {
     mctx.putImageData(img, 0, 0);
     this._mapObj = m;
     return this._mapCanvas;
+  }
+
+  // The inflation zone of the grid: a distance transform (3-4 chamfer, in cells) from the
+  // occupied cells, painted in bands: lethal, circumscribed, then fading to the radius.
+  _inflationImage() {
+    const st = this.store, m = st.map;
+    if (!m || !m.grid || !m.grid.width || !m.grid.height) return null;
+    if (this._inflVersion === st.mapGridVersion && this._inflCanvas) return this._inflCanvas;
+    const g = m.grid, W = g.width, H = g.height, data = g.data;
+    const res = g.resolution || 0.05;
+    const INF = 1e9;
+    const d = new Float32Array(W * H);
+    for (let i = 0; i < W * H; i++) d[i] = data[i] >= 65 && data[i] <= 100 ? 0 : INF;
+    for (let y = 0; y < H; y++) {
+      for (let x = 0; x < W; x++) {
+        const i = y * W + x;
+        let v = d[i];
+        if (v === 0) continue;
+        if (x > 0) v = Math.min(v, d[i - 1] + 3);
+        if (y > 0) {
+          v = Math.min(v, d[i - W] + 3);
+          if (x > 0) v = Math.min(v, d[i - W - 1] + 4);
+          if (x < W - 1) v = Math.min(v, d[i - W + 1] + 4);
+        }
+        d[i] = v;
+      }
+    }
+    for (let y = H - 1; y >= 0; y--) {
+      for (let x = W - 1; x >= 0; x--) {
+        const i = y * W + x;
+        let v = d[i];
+        if (v === 0) continue;
+        if (x < W - 1) v = Math.min(v, d[i + 1] + 3);
+        if (y < H - 1) {
+          v = Math.min(v, d[i + W] + 3);
+          if (x < W - 1) v = Math.min(v, d[i + W + 1] + 4);
+          if (x > 0) v = Math.min(v, d[i + W - 1] + 4);
+        }
+        d[i] = v;
+      }
+    }
+    if (!this._inflCanvas || this._inflCanvas.width !== W || this._inflCanvas.height !== H) {
+      this._inflCanvas = document.createElement('canvas');
+      this._inflCanvas.width = W;
+      this._inflCanvas.height = H;
+    }
+    const ictx = this._inflCanvas.getContext('2d');
+    const img = ictx.createImageData(W, H);
+    const px = img.data;
+    let cells = 0;
+    for (let i = 0; i < W * H; i++) {
+      if (d[i] === 0 || d[i] >= INF) continue;
+      const dist = (d[i] / 3) * res;
+      const o = 4 * i;
+      if (dist < INFLATION.lethal) { px[o] = 248; px[o + 1] = 81; px[o + 2] = 73; px[o + 3] = 120; }
+      else if (dist < INFLATION.circumscribed) { px[o] = 240; px[o + 1] = 136; px[o + 2] = 62; px[o + 3] = 80; }
+      else if (dist < INFLATION.inflation) {
+        const f = 1 - (dist - INFLATION.circumscribed) / (INFLATION.inflation - INFLATION.circumscribed);
+        px[o] = 211; px[o + 1] = 108; px[o + 2] = 255; px[o + 3] = Math.round(10 + 30 * f);
+      } else continue;
+      cells++;
+    }
+    ictx.putImageData(img, 0, 0);
+    this._inflVersion = st.mapGridVersion;
+    this._inflCells = cells;
+    return this._inflCanvas;
+  }
+
+  _drawInflation(ctx) {
+    const img = this._inflationImage();
+    if (!img) return;
+    const g = this.store.map.grid, o = g.origin || { x: 0, y: 0, yaw: 0 };
+    ctx.save();
+    ctx.imageSmoothingEnabled = false;
+    ctx.translate(o.x || 0, o.y || 0);
+    ctx.rotate(o.yaw || 0);
+    ctx.scale(g.resolution, g.resolution);
+    ctx.drawImage(img, 0, 0);
+    ctx.restore();
+    this.stats.inflationCells = this._inflCells;
+  }
+
+  _drawTrail(ctx, series, color, px, key, dash) {
+    if (!series || series.length < 2) return;
+    ctx.save();
+    ctx.strokeStyle = color;
+    ctx.globalAlpha = 0.75;
+    ctx.lineWidth = 1.5 * px;
+    ctx.lineJoin = 'round';
+    if (dash) ctx.setLineDash(dash);
+    ctx.beginPath();
+    ctx.moveTo(series[0][1], series[0][2]);
+    for (let i = 1; i < series.length; i++) ctx.lineTo(series[i][1], series[i][2]);
+    ctx.stroke();
+    ctx.restore();
+    this.stats[key] = series.length;
+  }
+
+  // Tables the autonomy knows (the map's, else the last identification's), with kind
+  // labels, and the objects it saw on them. Map frame.
+  _drawTables(ctx, px) {
+    const m = this.store.map;
+    let tables = m && m.tables && m.tables.length ? m.tables : null;
+    if (!tables) {
+      for (const mission of this.store.missionList()) {
+        const r = mission.identify_tables;
+        if (r && r.tables && r.tables.length) { tables = r.tables; break; }
+      }
+    }
+    if (!tables) return;
+    let objects = 0;
+    for (const t of tables) {
+      const kind = this.kindName(t.kind || 0);
+      const color = KIND_COLORS[kind] || COLORS.table;
+      if (this.layers.tables) {
+        ctx.beginPath();
+        ctx.arc(t.x || 0, t.y || 0, t.radius || 0.4, 0, 2 * Math.PI);
+        ctx.lineWidth = 2 * px;
+        ctx.strokeStyle = color;
+        ctx.globalAlpha = 0.9;
+        ctx.stroke();
+        ctx.globalAlpha = 0.12;
+        ctx.fillStyle = color;
+        ctx.fill();
+        ctx.globalAlpha = 1;
+        // Label upright on screen: undo the y flip locally.
+        ctx.save();
+        ctx.translate((t.x || 0), (t.y || 0) + (t.radius || 0.4) + 6 * px);
+        ctx.scale(px, -px);
+        ctx.fillStyle = color;
+        ctx.font = '600 12px system-ui, sans-serif';
+        ctx.textAlign = 'center';
+        const conf = t.confidence ? ` ${(100 * t.confidence).toFixed(0)}%` : '';
+        ctx.fillText(`${kind === 'TABLE_KIND_UNSPECIFIED' ? 'table' : kind}${conf}`, 0, 0);
+        ctx.restore();
+      }
+      if (this.layers.objects) {
+        for (const o of t.objects || []) {
+          const sz = o.size || { x: 0.05, y: 0.05 };
+          ctx.save();
+          ctx.translate(o.x || 0, o.y || 0);
+          ctx.rotate(o.yaw || 0);
+          ctx.fillStyle = '#ffd166';
+          ctx.strokeStyle = '#0b0f14';
+          ctx.lineWidth = px;
+          const sx = Math.max(sz.x || 0.05, 3 * px), sy = Math.max(sz.y || 0.05, 3 * px);
+          if (o.shape === 2) { // CYLINDER
+            ctx.beginPath();
+            ctx.arc(0, 0, sx / 2, 0, 2 * Math.PI);
+            ctx.fill(); ctx.stroke();
+          } else {
+            ctx.fillRect(-sx / 2, -sy / 2, sx, sy);
+            ctx.strokeRect(-sx / 2, -sy / 2, sx, sy);
+          }
+          ctx.restore();
+          objects++;
+        }
+      }
+    }
+    this.stats.tables = tables.length;
+    this.stats.objects = objects;
+  }
+
+  // The estimate's 95 % position ellipse and its heading spread (2 sigma). Map frame.
+  _drawCovariance(ctx, px) {
+    const st = this.store.state;
+    if (!st || !st.estimated_pose || !st.pose_covariance || st.pose_covariance.length < 9) return;
+    const c = st.pose_covariance;
+    const a = c[0], b = c[1], d = c[4];
+    const mid = (a + d) / 2, rad = Math.sqrt(((a - d) / 2) ** 2 + b * b);
+    const l1 = Math.max(0, mid + rad), l2 = Math.max(0, mid - rad);
+    const ang = 0.5 * Math.atan2(2 * b, a - d);
+    const r1 = ELLIPSE_SIGMA * Math.sqrt(l1), r2 = ELLIPSE_SIGMA * Math.sqrt(l2);
+    const p = st.estimated_pose;
+    this.stats.ellipse = { major: r1, minor: r2 };
+    ctx.save();
+    ctx.translate(p.x || 0, p.y || 0);
+    ctx.strokeStyle = COLORS.covariance;
+    ctx.fillStyle = COLORS.covariance;
+    ctx.lineWidth = 1.5 * px;
+    if (r1 > 0.002) {
+      ctx.save();
+      ctx.rotate(ang);
+      ctx.beginPath();
+      ctx.ellipse(0, 0, Math.max(r1, px), Math.max(r2, px), 0, 0, 2 * Math.PI);
+      ctx.globalAlpha = 0.15;
+      ctx.fill();
+      ctx.globalAlpha = 0.9;
+      ctx.stroke();
+      ctx.restore();
+    }
+    const sy = Math.sqrt(Math.max(0, c[8]));
+    if (sy > 0.005) {
+      const spread = Math.min(Math.PI, 2 * sy), len = 0.6;
+      ctx.globalAlpha = 0.2;
+      ctx.beginPath();
+      ctx.moveTo(0, 0);
+      ctx.arc(0, 0, len, (p.yaw || 0) - spread, (p.yaw || 0) + spread);
+      ctx.closePath();
+      ctx.fill();
+    }
+    ctx.restore();
   }
 
   _drawMap(ctx) {
@@ -405,15 +636,17 @@ export class MapView {
     this.lidarHits = hits;
   }
 
+  // ghost: false (the drawn robot), 'estimate' (dashed yellow) or 'truth' (dashed white).
   _drawRobot(ctx, pose, px, ghost) {
     ctx.save();
     ctx.translate(pose.x, pose.y);
     ctx.rotate(pose.yaw);
     const L = BASE_LENGTH, W = BASE_WIDTH;
     ctx.lineWidth = 2 * px;
+    const ghostColor = ghost === 'truth' ? COLORS.truth : COLORS.estimate;
     if (ghost) {
       ctx.setLineDash([5 * px, 4 * px]);
-      ctx.strokeStyle = COLORS.estimate;
+      ctx.strokeStyle = ghostColor;
       ctx.strokeRect(-L / 2, -W / 2, L, W);
       ctx.setLineDash([]);
     } else {
@@ -425,7 +658,7 @@ export class MapView {
     // Heading: a solid arrow from the centre to the front, never thinner than a few px.
     const tip = L / 2 + Math.max(0.06, 10 * px);
     const half = Math.max(0.09, 7 * px);
-    ctx.fillStyle = ghost ? COLORS.estimate : COLORS.robot;
+    ctx.fillStyle = ghost ? ghostColor : COLORS.robot;
     ctx.beginPath();
     ctx.moveTo(tip, 0);
     ctx.lineTo(tip - Math.max(0.2, 16 * px), half);

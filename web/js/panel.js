@@ -1,6 +1,9 @@
-// The side panel and top bar: read-outs of the latest frames and the command buttons.
+// The side panel and top bar: read-outs of the latest frames, the mission panel (start,
+// cancel, progress, past missions), the telemetry plots, the scenario controls and the
+// command buttons.
 
 import { toNum } from './schema.js';
+import { drawHistogram, drawSeries } from './charts.js';
 
 const TOKEN_KEY = 'youbot.token';
 const $ = (id) => document.querySelector(`[data-testid="${id}"]`);
@@ -25,6 +28,12 @@ export class Panel {
     this.schema = null;
     this._pending = false;
     this._stateTimes = [];
+    this._poseTimes = [];
+    this._latency = []; // [performance.now(), s] of pose and state frames
+    this._lastCharts = 0;
+    this._missionKey = '';
+    this.charts = {}; // what each plot drew last, for tests
+    this.onView = () => {};
     this._bind();
     setInterval(() => this.requestUpdate(), 500);
   }
@@ -49,7 +58,22 @@ export class Panel {
     $('resume-button').addEventListener('click', () => this.send({ command: 'resume' }));
     $('drive-button').addEventListener('click', () => this.send({ command: 'scripted_drive' }));
     $('release-button').addEventListener('click', () => this.send({ command: 'release_estop' }));
-    $('explore-button').addEventListener('click', () => this.send({ command: 'start_explore' }));
+    $('explore-button').addEventListener('click', () => {
+      const max = Number($('explore-max').value);
+      const cmd = { command: 'start_explore' };
+      if (Number.isFinite(max) && max > 0) cmd.max_duration = max;
+      this.send(cmd);
+    });
+    $('identify-button').addEventListener('click', () => this.send({
+      command: 'start_identify_tables', explore_first: $('identify-explore-first').checked,
+    }));
+    $('transfer-button').addEventListener('click', () => this.send({
+      command: 'start_transfer_objects', source: $('transfer-source').value, target: 'EMPTY',
+      full_chain: $('transfer-full-chain').checked,
+    }));
+    for (const tab of document.querySelectorAll('[data-view-tab]')) {
+      tab.addEventListener('click', () => this.setView(tab.dataset.viewTab));
+    }
     // The server cancels the running mission; the command's own "id" is its echo id.
     $('cancel-button').addEventListener('click', () => this.send({ command: 'cancel_mission' }));
     $('speed-button').addEventListener('click', () => {
@@ -92,11 +116,59 @@ export class Panel {
     });
     window.addEventListener('keydown', (e) => {
       if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
-      if (e.key === 'f') follow.click();
+      if (e.key === '1') this.setView('map');
+      else if (e.key === '2') this.setView('3d');
+      else if (e.key === '3') this.setView('split');
+      else if (e.key === 'f') follow.click();
       else if (e.key === '0') this.view.fitScene();
       else if (e.key === '+' || e.key === '=') this.view.zoomBy(1.25);
       else if (e.key === '-') this.view.zoomBy(0.8);
     });
+  }
+
+  // 'map', '3d' or 'split'; kept in the URL hash so a reload shows the same view.
+  setView(name) {
+    if (!['map', '3d', 'split'].includes(name)) name = 'map';
+    $('viewport').dataset.view = name;
+    for (const tab of document.querySelectorAll('[data-view-tab]')) {
+      tab.setAttribute('aria-selected', String(tab.dataset.viewTab === name));
+    }
+    try { history.replaceState(null, '', `#${name}`); } catch (_) { /* file: or sandboxed */ }
+    this.view.requestDraw();
+    this.onView(name);
+  }
+
+  // The server's auth rule, from /api/status: the access card asks for the token.
+  setTokenRequired(required) {
+    const card = $('access-card');
+    card.dataset.required = String(!!required);
+    $('token-required').textContent = required ? '· this server needs a token' : '· no token needed';
+  }
+
+  // Latency of a frame: its publish_wall_time (server clock, same host) to now.
+  noteLatency(publishWallTime) {
+    if (!(publishWallTime > 0)) return;
+    const now = performance.now();
+    this._latency.push([now, Date.now() / 1000 - publishWallTime]);
+    while (this._latency.length && now - this._latency[0][0] > 2000) this._latency.shift();
+  }
+
+  latencyStats() {
+    const v = this._latency.map((x) => x[1]).sort((a, b) => a - b);
+    if (!v.length) return null;
+    const q = (p) => v[Math.min(v.length - 1, Math.floor(p * (v.length - 1) + 0.5))];
+    return { p50: q(0.5), p99: q(0.99), n: v.length };
+  }
+
+  notePoses() {
+    const now = performance.now();
+    this._poseTimes.push(now);
+    while (this._poseTimes.length && now - this._poseTimes[0] > 2000) this._poseTimes.shift();
+  }
+
+  static rate(times) {
+    const n = times.length;
+    return n > 1 ? (1000 * (n - 1)) / (times[n - 1] - times[0]) : 0;
   }
 
   setConnection(state, detail, conn) {
@@ -155,6 +227,66 @@ export class Panel {
     }
   }
 
+  // One line per mission, newest first: id, kind, state, and its result or error.
+  _updateMissionList() {
+    const schema = this.schema;
+    if (!schema) return;
+    const list = this.store.missionList();
+    const key = list.map((m) => `${m.id}:${m.state}:${m.phase}`).join('|');
+    if (key === this._missionKey) return;
+    this._missionKey = key;
+    const ol = $('mission-list');
+    ol.replaceChildren();
+    for (const m of list.slice(0, 30)) {
+      const li = document.createElement('li');
+      const state = schema.enumName(schema.MissionState, m.state);
+      li.dataset.state = state;
+      li.dataset.id = m.id;
+      const id = document.createElement('span'); id.className = 'id'; id.textContent = `#${m.id}`;
+      const kind = document.createElement('span'); kind.textContent = schema.enumName(schema.MissionKind, m.kind);
+      const st = document.createElement('span'); st.className = 'st'; st.textContent = state;
+      const res = document.createElement('span'); res.className = 'res';
+      res.textContent = Panel.missionResult(m, schema);
+      res.title = res.textContent;
+      li.append(id, kind, st, res);
+      ol.append(li);
+    }
+  }
+
+  static missionResult(m, schema) {
+    const dur = m.finished_sim_time > 0 ? ` in ${fmt(m.finished_sim_time - (m.created_sim_time || 0), 0)} s` : '';
+    if (m.error) return `${m.error}`;
+    if (m.explore) return `${fmt(m.explore.explored_area, 1)} m² mapped, ${fmt(m.explore.path_length, 1)} m driven${dur}`;
+    if (m.identify_tables) {
+      const t = (m.identify_tables.tables || []).map((x) => schema.enumName(schema.TableKind, x.kind)).join(', ');
+      return `tables: ${t || 'none'}${dur}`;
+    }
+    if (m.transfer_objects) return `${m.transfer_objects.moved} moved, ${m.transfer_objects.failed} failed${dur}`;
+    return m.phase ? `${m.phase}${dur}` : dur.trim();
+  }
+
+  // Read-outs every update; the plots at most twice a second.
+  _updateTelemetry(st, status) {
+    const simTime = st ? st.sim_time : status ? status.sim_time : NaN;
+    $('tele-sim-time').textContent = Number.isFinite(simTime) ? `${fmt(simTime, 1)} s` : '–';
+    const rtf = status ? status.real_time_factor : NaN;
+    $('tele-rtf').textContent = Number.isFinite(rtf) && status
+      ? `${fmt(rtf, 2)}× (asked ${status.speed === 0 ? 'max' : `${fmt(status.speed, 1)}×`}), tick p99 ${fmt(status.autonomy_tick_p99_ms, 2)} ms`
+      : '–';
+    const m = this.store.map;
+    $('coverage').textContent = m ? `${fmt(this.store.freeArea, 1)} m² known free` : '–';
+    $('map-info').textContent = m && m.grid
+      ? `v${toNum(m.version)} ${m.grid.width}×${m.grid.height} @ ${fmt(m.grid.resolution * 100, 0)} cm · ${this.store.mapUpdates} tile updates`
+      : '–';
+    const now = performance.now();
+    if (now - this._lastCharts < 500) return;
+    this._lastCharts = now;
+    const ticks = this.store.ticks.slice(-600).map((x) => x[1]);
+    this.charts.ticks = drawHistogram($('tick-histogram'), ticks);
+    this.charts.coverage = drawSeries($('coverage-chart'), this.store.coverage, { color: '#3fd0c9', unit: 'm²' });
+    this.charts.error = drawSeries($('error-chart'), this.store.poseError, { color: '#f2cc60', unit: 'm', digits: 3 });
+  }
+
   requestUpdate() {
     if (this._pending) return;
     this._pending = true;
@@ -174,9 +306,14 @@ export class Panel {
     $('sim-time').textContent = fmtTime(simTime);
     const rtf = st && st.real_time_factor ? st.real_time_factor : status ? status.real_time_factor : NaN;
     $('rtf').textContent = Number.isFinite(rtf) ? `${rtf.toFixed(2)}×` : '–';
-    const n = this._stateTimes.length;
-    const rate = n > 1 ? (1000 * (n - 1)) / (this._stateTimes[n - 1] - this._stateTimes[0]) : 0;
-    $('state-rate').textContent = n > 1 ? `${rate.toFixed(0)} Hz` : '–';
+    const rate = Panel.rate(this._stateTimes);
+    $('state-rate').textContent = rate > 0 ? `${rate.toFixed(0)} Hz` : '–';
+    const poseRate = Panel.rate(this._poseTimes);
+    $('pose-rate').textContent = poseRate > 0 ? `${poseRate.toFixed(0)} Hz` : '–';
+    this.hooks.poseRate = poseRate;
+    const lat = this.latencyStats();
+    this.hooks.latency = lat;
+    $('latency').textContent = lat ? `${(1000 * lat.p50).toFixed(0)} ms` : '–';
     $('follow').setAttribute('aria-pressed', String(this.view.follow));
 
     const badge = $('estop-state');
@@ -185,6 +322,7 @@ export class Panel {
       $('pose-xy').textContent = `${fmt(p.x)}, ${fmt(p.y)} m`;
       $('pose-yaw').textContent = `${fmt((p.yaw * 180) / Math.PI, 1)}°`;
       const v = st.measured_velocity || { forward: 0, lateral: 0, yaw_rate: 0 };
+      $('robot-speed').textContent = `${fmt(Math.hypot(v.forward || 0, v.lateral || 0))} m/s`;
       $('velocity').textContent = `${fmt(v.forward)} ${fmt(v.lateral)} m/s ${fmt(v.yaw_rate)} r/s`;
       const c = st.commanded_velocity || { forward: 0, lateral: 0, yaw_rate: 0 };
       $('command').textContent = `${fmt(c.forward)} ${fmt(c.lateral)} m/s ${fmt(c.yaw_rate)} r/s${st.manual_control ? ' (manual)' : ''}`;
@@ -201,6 +339,7 @@ export class Panel {
     if (status) {
       $('scenario').textContent = status.scenario_name || '–';
       $('speed').textContent = status.speed === 0 ? 'as fast as possible' : `${fmt(status.speed, 2)}×${status.paused ? ' (paused)' : ''}`;
+      $('speed-top').textContent = status.paused ? 'paused' : status.speed === 0 ? 'max' : `${fmt(status.speed, 1)}×`;
       $('reset-count').textContent = String(toNum(status.reset_count));
       $('viewers').textContent = status.viewers ? String(status.viewers) : '–';
       $('paused').textContent = status.paused ? 'paused' : 'running';
@@ -217,12 +356,25 @@ export class Panel {
       const state = schema.enumName(schema.MissionState, m.state);
       const pr = m.progress;
       const frac = pr ? Math.max(0, Math.min(1, pr.fraction || 0)) : 0;
-      missionEl.textContent = `${kind} ${state}${m.phase ? ` · ${m.phase}` : ''} · ${(100 * frac).toFixed(0)}%`;
+      missionEl.textContent = `#${m.id} ${kind} ${state}${m.phase ? ` · ${m.phase}` : ''} · ${(100 * frac).toFixed(0)}%`;
       missionEl.dataset.state = state;
       $('mission-progress').style.width = `${(100 * frac).toFixed(1)}%`;
+      const parts = [];
+      if (pr) {
+        if (pr.coverage) parts.push(`${fmt(pr.coverage, 1)} m²`);
+        if (pr.frontier_count) parts.push(`${pr.frontier_count} frontiers`);
+        if (pr.distance_travelled) parts.push(`${fmt(pr.distance_travelled, 1)} m driven`);
+        if (pr.elapsed) parts.push(`${fmt(pr.elapsed, 0)} s`);
+        if (pr.item_count) parts.push(`object ${pr.item}/${pr.item_count}`);
+        if (pr.detail) parts.push(pr.detail);
+      }
+      if (m.error) parts.push(m.error);
+      $('mission-detail').textContent = parts.join(' · ');
     } else if (st && st.active_mission_id) {
       missionEl.textContent = `mission ${st.active_mission_id}`;
     }
+    this._updateMissionList();
+    this._updateTelemetry(st, status);
 
     const f = this.hooks.frames;
     $('frame-counts').textContent = `scene ${f.scene} · poses ${f.poses} · state ${f.state} · map ${f.map}`;

@@ -4,7 +4,7 @@
 // protobuf.min.js, served at /node_modules/...), which defines the global `protobuf`.
 // The page parses the same .proto files as the gRPC API, so the two never drift apart.
 
-const PAYLOAD_KINDS = ['scene', 'poses', 'state', 'map', 'mission', 'status', 'event', 'reply'];
+const PAYLOAD_KINDS = ['scene', 'poses', 'state', 'map', 'mission', 'status', 'event', 'reply', 'map_update', 'history'];
 
 export { PAYLOAD_KINDS };
 

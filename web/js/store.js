@@ -1,4 +1,7 @@
-// The page's model of the server: the latest frame of every kind, kept as decoded.
+// The page's model of the server: the latest frame of every kind, kept as decoded, the
+// map grid (full frames and changed tiles merged), and the series the plots draw
+// (trajectories, coverage, tick times, pose error), restored from the history frame on
+// connect.
 
 import { geomSamples, normQuat } from './geometry.js';
 import { toNum } from './schema.js';
@@ -17,6 +20,12 @@ export class Store {
     this.events = [];
     this.baseBody = -1;
     this.lastPublish = 0;
+    this.resetCount = -1;
+    this.missions = new Map(); // id -> Mission, the newest kept
+    this.mapUpdates = 0; // tile frames applied
+    this.mapMisses = 0; // tile frames that did not fit (the next full frame repairs)
+    this.mapGridVersion = 0; // bumps whenever the grid's cells change
+    this._clearSeries();
     // Pose of the autonomy's map frame in the world frame of the scene, {x, y, yaw}.
     // The map frame is the robot's start pose, so it is taken once per Reset from the
     // first true base pose and estimate that share a sim time. Null until then.
@@ -43,6 +52,120 @@ export class Store {
     if (!T || !p) return p;
     const c = Math.cos(T.yaw), s = Math.sin(T.yaw);
     return { x: T.x + c * p.x - s * p.y, y: T.y + s * p.x + c * p.y, yaw: (p.yaw || 0) + T.yaw };
+  }
+
+  _clearSeries() {
+    this.trajectory = []; // [t, x, y] of the estimate, map frame
+    this.truthTrajectory = []; // [t, x, y] of the base body, world frame
+    this.coverage = []; // [t, m^2 known free]
+    this.ticks = []; // [t, ms]
+    this.poseError = []; // [t, m] estimate vs truth, once aligned
+  }
+
+  static _push(series, sample, max = 20000) {
+    series.push(sample);
+    if (series.length > max) series.splice(0, series.length - max);
+  }
+
+  static _triples(flat, stride) {
+    const out = [];
+    for (let i = 0; i + stride <= flat.length; i += stride) out.push(Array.from(flat.slice(i, i + stride)));
+    return out;
+  }
+
+  // The history frame: series since the last Reset and the recent missions.
+  setHistory(h) {
+    const rc = toNum(h.reset_count);
+    if (this.scene && this.scene.resetCount !== rc) return; // of another world
+    this.trajectory = Store._triples(h.trajectory || [], 3);
+    this.truthTrajectory = Store._triples(h.truth_trajectory || [], 3);
+    this.coverage = Store._triples(h.coverage || [], 2);
+    this.ticks = Store._triples(h.tick_ms || [], 2);
+    for (const m of h.missions || []) if (!this.missions.has(m.id)) this.missions.set(m.id, m);
+  }
+
+  setMission(m) {
+    this.mission = m;
+    this.missions.set(m.id, m);
+    if (this.missions.size > 50) this.missions.delete(this.missions.keys().next().value);
+  }
+
+  // Past and current missions, newest first (by numeric id when ids are numbers).
+  missionList() {
+    const list = Array.from(this.missions.values());
+    const key = (m) => { const n = Number(String(m.id).replace(/\D+/g, '')); return Number.isFinite(n) ? n : 0; };
+    list.sort((a, b) => key(b) - key(a) || (b.created_sim_time || 0) - (a.created_sim_time || 0));
+    return list;
+  }
+
+  onState(st) {
+    this.state = st;
+    const t = st.sim_time || 0;
+    const p = st.estimated_pose;
+    if (p) {
+      const last = this.trajectory[this.trajectory.length - 1];
+      if (!last || t < last[0] || Math.hypot((p.x || 0) - last[1], (p.y || 0) - last[2]) >= 0.03 || t - last[0] >= 1) {
+        Store._push(this.trajectory, [t, p.x || 0, p.y || 0]);
+      }
+    }
+    const lastTick = this.ticks[this.ticks.length - 1];
+    if (!lastTick || lastTick[0] !== t) Store._push(this.ticks, [t, st.autonomy_tick_ms || 0], 4000);
+  }
+
+  // A full map frame: the grid's cells are copied so tile frames can be merged into them.
+  setMap(m) {
+    const g = m.grid || {};
+    const data = new Uint8Array(g.data ? g.data.length : 0);
+    if (g.data) data.set(g.data);
+    this.map = { ...m, grid: { ...g, data } };
+    this.mapGridVersion += 1;
+    this._noteCoverage();
+  }
+
+  // A tile frame: applies when this page has its base version, else waits for a full one.
+  applyMapUpdate(u) {
+    const snap = u.snapshot || {};
+    const g = snap.grid || {};
+    const m = this.map;
+    if (!m || toNum(m.version) !== toNum(u.base_version) || m.grid.width !== g.width || m.grid.height !== g.height) {
+      this.mapMisses += 1;
+      return false;
+    }
+    const data = m.grid.data;
+    const W = g.width;
+    for (const t of u.tiles || []) {
+      const td = t.data || new Uint8Array(0);
+      for (let r = 0; r < t.height; r++) {
+        const src = td.subarray(r * t.width, (r + 1) * t.width);
+        data.set(src, (t.y + r) * W + t.x);
+      }
+    }
+    this.map = { ...snap, grid: { ...g, data } };
+    this.mapUpdates += 1;
+    this.mapGridVersion += 1;
+    this._noteCoverage();
+    return true;
+  }
+
+  _noteCoverage() {
+    const g = this.map.grid;
+    let free = 0;
+    const d = g.data;
+    for (let i = 0; i < d.length; i++) if (d[i] < 50) free++; // 0..49 free; -1 is 255
+    const area = free * (g.resolution || 0) * (g.resolution || 0);
+    this.freeArea = area;
+    const t = this.map.sim_time || 0;
+    const last = this.coverage[this.coverage.length - 1];
+    if (!last || last[0] !== t) Store._push(this.coverage, [t, area], 8000);
+  }
+
+  // True base pose (world) at the poses' sim time, or null.
+  truthPose() {
+    if (this.baseBody < 0) return null;
+    const b = this.bodyPose(this.baseBody);
+    if (!b) return null;
+    const [w, x, y, z] = b.q;
+    return { x: b.p[0], y: b.p[1], yaw: Math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)) };
   }
 
   setScene(scene) {
@@ -74,12 +197,29 @@ export class Store {
     if (newWorld) {
       this.mapToWorld = null;
       this.map = null;
+      this._clearSeries();
     }
   }
 
   setPoses(p) {
     const pos = p.positions || [], ori = p.orientations || [];
     this.poses = { simTime: p.sim_time, positions: pos, orientations: ori, count: Math.floor(pos.length / 3) };
+    const truth = this.truthPose();
+    if (!truth) return;
+    const t = p.sim_time || 0;
+    const last = this.truthTrajectory[this.truthTrajectory.length - 1];
+    if (!last || t < last[0] || Math.hypot(truth.x - last[1], truth.y - last[2]) >= 0.03 || t - last[0] >= 1) {
+      Store._push(this.truthTrajectory, [t, truth.x, truth.y]);
+    }
+    // Pose error: the estimate carried into the world against the truth of the same instant.
+    const st = this.state;
+    if (this.mapToWorld && st && st.estimated_pose && Math.abs((st.sim_time || 0) - t) < 0.03) {
+      const e = this.mapPoseToWorld({ x: st.estimated_pose.x || 0, y: st.estimated_pose.y || 0, yaw: 0 });
+      const lastErr = this.poseError[this.poseError.length - 1];
+      if (!lastErr || t - lastErr[0] >= 0.1 || t < lastErr[0]) {
+        Store._push(this.poseError, [t, Math.hypot(e.x - truth.x, e.y - truth.y)], 8000);
+      }
+    }
   }
 
   // World pose {p, q} of body i; the world body (0) is the identity even before poses come.
