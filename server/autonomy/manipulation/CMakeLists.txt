@@ -2,7 +2,8 @@
 # Pure functions on plain data; no simulator.
 add_library(youbot_autonomy_manipulation
   arm_kinematics.cc
-  arm_motion.cc)
+  arm_motion.cc
+  grasp_planner.cc)
 target_include_directories(youbot_autonomy_manipulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(youbot_autonomy_manipulation
-  PUBLIC youbot_robot_io Eigen3::Eigen nlohmann_json::nlohmann_json)
+  PUBLIC youbot_robot_io youbot_perception Eigen3::Eigen nlohmann_json::nlohmann_json)

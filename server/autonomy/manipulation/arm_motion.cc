@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace youbot::autonomy::manipulation {
 namespace {
@@ -185,12 +186,15 @@ MotionResult ArmMotionPlanner::JointMove(const JointVector& from, const JointVec
   return r;
 }
 
-MotionResult ArmMotionPlanner::CartesianMove(const JointVector& from, const GripperPose& to,
-                                             const ArmWorld& world) const {
+MotionResult ArmMotionPlanner::CartesianMove(const JointVector& from, const GripperPose& to, const ArmWorld& world,
+                                             const std::optional<IkOptions>& ik_override) const {
   MotionResult r;
+  const IkOptions& ik_options = ik_override ? *ik_override : options_.ik;
   const GripperPose start = kinematics_.Forward(from);
   const double dpitch = WrapAngle(to.pitch - start.pitch);
-  const double droll = WrapAngle(to.roll - start.roll);
+  double droll = WrapAngle(to.roll - start.roll);
+  // A symmetric gripper turns the shorter way to an equivalent roll.
+  if (ik_options.roll_symmetric) droll = std::remainder(droll, std::numbers::pi);
   const double distance = (to.position - start.position).norm();
   double duration = std::max({options_.min_duration, distance / options_.linear_speed,
                               std::fabs(dpitch) / options_.angular_speed, std::fabs(droll) / options_.angular_speed});
@@ -206,7 +210,7 @@ MotionResult ArmMotionPlanner::CartesianMove(const JointVector& from, const Grip
     p.position = start.position + u * (to.position - start.position);
     p.pitch = start.pitch + u * dpitch;
     p.roll = start.roll + u * droll;
-    const IkResult ik = kinematics_.Solve(p, previous, options_.ik);
+    const IkResult ik = kinematics_.Solve(p, previous, ik_options);
     if (ik.status != IkStatus::kOk) {
       r.error = std::string("Cartesian move: a waypoint is ") + ToString(ik.status);
       return r;

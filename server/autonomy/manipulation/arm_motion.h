@@ -74,7 +74,12 @@ struct MotionOptions {
   double robot_margin = 0.015;      // m kept from the robot's own body
   double table_margin = 0.005;      // m kept from tables and boxes
   double floor_margin = 0.02;       // m
-  IkOptions ik;
+  // IK for Cartesian waypoints; the gripper is symmetric under a half turn of the roll.
+  IkOptions ik = [] {
+    IkOptions o;
+    o.roll_symmetric = true;
+    return o;
+  }();
 };
 
 struct JointTrajectory {
@@ -115,7 +120,10 @@ class ArmMotionPlanner {
 
   MotionResult JointMove(const JointVector& from, const JointVector& to, const ArmWorld& world,
                          const std::optional<HeldObject>& held = std::nullopt) const;
-  MotionResult CartesianMove(const JointVector& from, const GripperPose& to, const ArmWorld& world) const;
+  // `ik` overrides options().ik, e.g. without roll symmetry while an object is held (turning
+  // the gripper by a half turn turns the object too).
+  MotionResult CartesianMove(const JointVector& from, const GripperPose& to, const ArmWorld& world,
+                             const std::optional<IkOptions>& ik = std::nullopt) const;
 
  private:
   // Straight joint-space segment, checked; empty error when free.
