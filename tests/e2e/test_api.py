@@ -107,8 +107,8 @@ class ApiE2E(unittest.TestCase):
         default_tables = sorted((round(t.x, 2), round(t.y, 2)) for t in self.client.ground_truth().tables)
         d = cli_json(self.server, "reset", "--seed", "7")
         self.assertEqual(int(d["reset_count"]), before.reset_count + 1)
+        self.assertLess(float(d.get("sim_time", 0.0)), 1.0, "a reset restarts sim time")
         truth = self.client.ground_truth()
-        self.assertLess(truth.sim_time, 5.0, "a reset restarts sim time")
         self.assertEqual(len(truth.tables), 3)
         seeded = sorted((round(t.x, 2), round(t.y, 2)) for t in truth.tables)
         self.assertNotEqual(seeded, default_tables, "seed 7 must not be the default house")
@@ -130,7 +130,13 @@ class ApiE2E(unittest.TestCase):
 
     # -- driving ---------------------------------------------------------------------------
 
+    def real_time(self):
+        """Real-time speed for a test whose commands last a wall-clock time (drive -d)."""
+        self.client.set_speed(1)
+        self.addCleanup(self.client.set_speed, 0)
+
     def test_cli_drive_moves_the_true_pose(self):
+        self.real_time()
         self.wait_sim_time(0.5)
         t0 = self.client.ground_truth()
         r = run_cli(self.server.target, "drive", "--forward", "0.2", "--duration", "0.6")
@@ -150,6 +156,7 @@ class ApiE2E(unittest.TestCase):
         self.assertLess(planar_distance(t1.robot_pose, t2.robot_pose), 0.02)
 
     def test_cli_turn_changes_the_true_heading(self):
+        self.real_time()
         t0 = self.client.ground_truth()
         r = run_cli(self.server.target, "drive", "--yaw-rate", "0.5", "--duration", "0.6")
         self.assertEqual(r.returncode, 0, r.stderr)
