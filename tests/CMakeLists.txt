@@ -1,7 +1,7 @@
 # Tests: unit (GoogleTest per module on synthetic data), integration (server in-process
 # against the sim), e2e (the real server binary driven by the Python client), browser
 # (the dashboard in headless Chromium). Benchmarks live in bench/ and are not tests.
-foreach(dir unit integration e2e browser fuzz)
+foreach(dir unit integration e2e browser fuzz load)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
