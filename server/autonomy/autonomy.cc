@@ -8,6 +8,7 @@
 #include "server/autonomy/control/safety_layer.h"
 #include "server/autonomy/localization/localizer.h"
 #include "server/autonomy/localization/pose_2d.h"
+#include "server/autonomy/localization/slam_localizer.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/explore_behavior.h"
 #include "server/autonomy/missions/identify_tables_behavior.h"
@@ -16,10 +17,17 @@ namespace youbot::autonomy {
 
 struct Autonomy::Impl {
   Impl(LocalizationMode mode, const AutonomyOptions& options)
-      : options(options), localizer(mode, options.localization), mapper(options.mapping), safety(options.safety) {}
+      : options(options), localizer(mode, options.localization), mapper(options.mapping), safety(options.safety) {
+    if (mode != LocalizationMode::kGpsAlways) slam = std::make_unique<localization::SlamLocalizer>(mode, options.slam);
+  }
+
+  // The pose every consumer uses: SLAM's when it runs, else the GPS localizer's.
+  const PoseEstimate& estimate() const { return slam ? slam->estimate() : localizer.estimate(); }
 
   AutonomyOptions options;
   localization::Localizer localizer;
+  std::unique_ptr<localization::SlamLocalizer> slam;  // modes without continuous GPS
+  uint64_t map_version_offset = 0;  // keeps the version growing across re-rendered maps
   mapping::Mapper mapper;
   control::SafetyLayer safety;
   std::unique_ptr<missions::ExploreBehavior> explore;
@@ -80,7 +88,15 @@ void Autonomy::Observe(const SensorFrame& sensors) {
   Impl& s = *impl_;
   s.time = sensors.time;
   s.localizer.Update(sensors);
-  const Eigen::Vector3d& pose = s.localizer.estimate().pose;
+  if (s.slam) {
+    s.slam->Update(sensors, s.localizer.odometry().pose(), s.localizer.odometry().distance_travelled(),
+                   s.localizer.map_in_world());
+    const uint64_t before = s.mapper.grid().version();
+    if (s.slam->StepRerender(&s.mapper) && s.mapper.grid().version() <= before) {
+      s.map_version_offset += before + 1 - s.mapper.grid().version();
+    }
+  }
+  const Eigen::Vector3d& pose = s.estimate().pose;
   s.mapper.ClearFootprint(pose);
   if (sensors.scan) {
     s.mapper.Insert(*sensors.scan, pose);
@@ -94,7 +110,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
   const auto start = Clock::now();
   Impl& s = *impl_;
   CommandFrame command;
-  const PoseEstimate& estimate = s.localizer.estimate();
+  const PoseEstimate& estimate = s.estimate();
   const double dt = s.last_act_time >= 0.0 && sensors.time > s.last_act_time
                         ? std::min(0.2, sensors.time - s.last_act_time)
                         : s.options.control_period;
@@ -141,7 +157,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
   return command;
 }
 
-const PoseEstimate& Autonomy::pose() const { return impl_->localizer.estimate(); }
+const PoseEstimate& Autonomy::pose() const { return impl_->estimate(); }
 
 MapView Autonomy::map() const {
   const Impl& s = *impl_;
@@ -171,7 +187,16 @@ MapView Autonomy::map() const {
   return view;
 }
 
-uint64_t Autonomy::map_version() const { return impl_->mapper.grid().version() + impl_->plan_epoch; }
+uint64_t Autonomy::map_version() const {
+  return impl_->mapper.grid().version() + impl_->plan_epoch + impl_->map_version_offset;
+}
+
+bool Autonomy::last_tick_optimized() const { return impl_->slam && impl_->slam->last_tick().optimized; }
+
+std::vector<std::pair<double, Eigen::Vector3d>> Autonomy::trajectory() const {
+  if (!impl_->slam) return {};
+  return impl_->slam->Trajectory();
+}
 
 void Autonomy::StartExplore(const ExploreOptions& options) {
   Impl& s = *impl_;

@@ -7,6 +7,7 @@
 
 #include "server/autonomy/control/safety_layer.h"
 #include "server/autonomy/localization/localizer.h"
+#include "server/autonomy/localization/slam_localizer.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/explore_behavior.h"
 
@@ -14,12 +15,13 @@ namespace youbot::autonomy {
 
 struct AutonomyOptions {
   localization::LocalizerOptions localization;
+  localization::SlamLocalizerOptions slam;  // modes NONE and GPS_PERIODIC
   mapping::MapperOptions mapping;
   control::SafetyOptions safety;
   missions::ExploreBehaviorOptions explore;
   double control_period = 0.05;  // s
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AutonomyOptions, localization, mapping, safety, explore,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AutonomyOptions, localization, slam, mapping, safety, explore,
                                                 control_period)
 
 }  // namespace youbot::autonomy

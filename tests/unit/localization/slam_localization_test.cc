@@ -1,0 +1,58 @@
+// The Autonomy facade explores a synthetic house without continuous GPS (modes NONE and
+// GPS_PERIODIC) on slipping wheels; SLAM keeps the estimate within centimetres.
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/localization/slam_exploration.h"
+
+namespace youbot::autonomy::testing {
+namespace {
+
+void Print(const char* name, const SlamExplorationResult& r) {
+  std::printf(
+      "%-24s state=%d time=%.1fs coverage=%.4f nodes=%d ATE rmse=%.4f max=%.4f m (odometry %.4f) halves %.4f/%.4f "
+      "heading=%.3f deg sigma=%.3f step=%.4f nav p99=%.2f opt p99=%.2f ms\n",
+      name, static_cast<int>(r.state), r.time, r.coverage, r.nodes, r.ate_rmse, r.ate_max, r.odometry_rmse,
+      r.first_half_rmse, r.second_half_rmse, r.heading_error_deg, r.final_sigma, r.max_pose_step,
+      Percentile(r.navigation_ms, 0.99), Percentile(r.optimization_ms, 0.99));
+}
+
+WorldLayout House() { return MakeHouse(10.0, 8.0, 3, 2, 1); }
+
+TEST(SlamLocalization, NoGpsExploresTheHouseWithCentimetreError) {
+  const SlamExplorationResult r = RunSlamExploration(House(), LocalizationMode::kNone);
+  Print("NONE", r);
+  EXPECT_EQ(r.state, BehaviorState::kSucceeded);
+  EXPECT_GE(r.coverage, 0.98);
+  EXPECT_LE(r.ate_rmse, 0.05);
+  EXPECT_LE(r.ate_max, 0.15);
+  EXPECT_LE(r.heading_error_deg, 1.0);
+  EXPECT_LT(r.ate_rmse, r.odometry_rmse);
+}
+
+TEST(SlamLocalization, PeriodicGpsExploresTheHouseWithoutJumps) {
+  const SlamExplorationResult r = RunSlamExploration(House(), LocalizationMode::kGpsPeriodic);
+  Print("GPS_PERIODIC", r);
+  EXPECT_EQ(r.state, BehaviorState::kSucceeded);
+  EXPECT_GE(r.coverage, 0.98);
+  EXPECT_LE(r.ate_rmse, 0.05);
+  EXPECT_LE(r.ate_max, 0.15);
+  EXPECT_LE(r.heading_error_deg, 1.0);
+  // The reported pose moves with the robot: no tick jumps by more than 2 cm beyond it.
+  EXPECT_LT(r.max_pose_step, 0.02);
+}
+
+TEST(SlamLocalization, WithoutLoopClosureTheErrorGrows) {
+  const std::string no_closure = R"({"slam": {"slam": {"pose_graph": {"loop_closure_enabled": false}}}})";
+  const SlamExplorationResult with = RunSlamExploration(House(), LocalizationMode::kNone, "", 400.0, 3.0);
+  const SlamExplorationResult without = RunSlamExploration(House(), LocalizationMode::kNone, no_closure, 400.0, 3.0);
+  Print("NONE slip x3", with);
+  Print("NONE slip x3, no closure", without);
+  EXPECT_GT(without.ate_rmse, with.ate_rmse);
+  EXPECT_GT(without.second_half_rmse, without.first_half_rmse);
+  EXPECT_LE(with.ate_rmse, 0.10);
+}
+
+}  // namespace
+}  // namespace youbot::autonomy::testing
