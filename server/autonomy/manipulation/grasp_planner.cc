@@ -63,11 +63,12 @@ std::vector<Eigen::Vector3d> PalmPoints(const ArmKinematics& k, const JointVecto
 }
 
 // True when p is within `margin` of the object's volume.
-bool InsideObject(const Eigen::Vector3d& p, const ObjectInBase& o, double half, double margin) {
+bool InsideObject(const Eigen::Vector3d& p, const ObjectInBase& o, bool round, double half, double margin) {
   const Eigen::Vector3d l = o.frame.transpose() * (p - o.center);
   const double along = std::fabs(l.z()) - o.length / 2;
   if (along > margin) return false;
-  return std::max(std::fabs(l.x()), std::fabs(l.y())) < half + margin;
+  const double across = round ? std::hypot(l.x(), l.y()) : std::max(std::fabs(l.x()), std::fabs(l.y()));
+  return across < half + margin;
 }
 
 struct Candidate {
@@ -192,9 +193,13 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
       const Eigen::Vector3d along_axis = offset * Eigen::Vector3d(o.axis.x(), o.axis.y(), 0.0);
       const Eigen::Vector3d p(o.center.x() + along_axis.x(), o.center.y() + along_axis.y(), z);
       std::vector<std::pair<double, double>> rolls;  // |roll|, roll
-      for (const Eigen::Vector3d& c : closings) {
-        const double roll = k.RollForClosingDirection(p, pitch, c);
-        rolls.emplace_back(std::fabs(roll), roll);
+      if (standing && object.shape == ObjectShape::kCylinder) {
+        rolls.emplace_back(0.0, 0.0);  // any direction across a cylinder: no wrist roll
+      } else {
+        for (const Eigen::Vector3d& c : closings) {
+          const double roll = k.RollForClosingDirection(p, pitch, c);
+          rolls.emplace_back(std::fabs(roll), roll);
+        }
       }
       std::sort(rolls.begin(), rolls.end());
       for (const auto& [abs_roll, roll] : rolls) {
@@ -247,7 +252,8 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
     }
     bool palm_hits = false;
     for (const Eigen::Vector3d& pt : PalmPoints(k, g.best.q)) {
-      palm_hits = palm_hits || InsideObject(pt, o, options.base_size / 2, options.palm_clearance);
+      palm_hits = palm_hits || InsideObject(pt, o, object.shape == ObjectShape::kCylinder, options.base_size / 2,
+                                             options.palm_clearance);
     }
     if (palm_hits) {
       note("the palm would touch the object");

@@ -4,3 +4,11 @@ target_link_libraries(grasp_physics_test PRIVATE mujoco::mujoco GTest::gtest_mai
 target_compile_definitions(grasp_physics_test PRIVATE YOUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 include(GoogleTest)
 gtest_discover_tests(grasp_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
+
+# The manipulation planner (grasp, carry, place) run through the arm servos in physics.
+if(TARGET youbot_autonomy_manipulation)
+  add_executable(manipulation_physics_test manipulation_physics_test.cc)
+  target_link_libraries(manipulation_physics_test PRIVATE youbot_autonomy_manipulation mujoco::mujoco GTest::gtest_main)
+  target_compile_definitions(manipulation_physics_test PRIVATE YOUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(manipulation_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
+endif()

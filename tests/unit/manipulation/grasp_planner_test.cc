@@ -120,9 +120,13 @@ TEST(GraspPlanner, TallCylinderIsGrippedBelowItsTop) {
   const ArmMotionPlanner planner(k);
   const double bearing = -1.0;
   const Eigen::Vector3d base = DockPose(kTable, bearing);
-  const ObjectEstimate cyl = Standing(OnRay(bearing, 0.25), 0.10, ObjectShape::kCylinder, 0.0);
+  // The yaw a cylinder's estimate carries means nothing: the fingers close across the arm
+  // plane (no wrist roll; rolling a pitched gripper grips a chord and the object slips out),
+  // and the palm check uses the round outline.
+  const ObjectEstimate cyl = Standing(OnRay(bearing, 0.25), 0.10, ObjectShape::kCylinder, 0.7);
   const GraspPlan g = PlanGrasp(cyl, base, kTable, planner, {0, 0, 0, 0, 0});
   ASSERT_TRUE(g.ok) << g.reason;
+  EXPECT_NEAR(g.grasp.roll, 0.0, 1e-12);
   EXPECT_NEAR(k.Forward(g.q_grasp).position.z(), kTable.height + 0.10 - GraspOptions{}.grip_depth, 1e-6);
   // Every sample of the approach is free of the table and the robot.
   ArmWorld world;
