@@ -221,3 +221,16 @@ def read_pgm(path: str) -> tuple[int, int, int, bytes]:
     pos += 1  # the single whitespace after maxval
     width, height, maxval = int(fields[1]), int(fields[2]), int(fields[3])
     return width, height, maxval, data[pos:pos + width * height]
+
+
+def try_map(client):
+    """GetMap as MapData, or None while the server has no map yet (FAILED_PRECONDITION)."""
+    import grpc
+    from youbot_client import YoubotError
+
+    try:
+        return client.get_map()
+    except YoubotError as e:
+        if e.code == grpc.StatusCode.FAILED_PRECONDITION:
+            return None
+        raise

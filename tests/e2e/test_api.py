@@ -13,8 +13,8 @@ import unittest
 
 import grpc
 
-from harness import Server, run_cli, wait_until
-from youbot_client import Client, YoubotError
+from harness import ServerCase, run_cli, try_map, wait_until
+from youbot_client import YoubotError
 
 
 def cli_json(server, *args, token=None):
@@ -28,29 +28,10 @@ def planar_distance(a, b) -> float:
     return math.hypot(a.x - b.x, a.y - b.y)
 
 
-class ApiE2E(unittest.TestCase):
-    server: Server
-    client: Client
+class ApiE2E(ServerCase):
+    """Every test starts on a clean default house without a latched e-stop."""
 
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server(speed=0).start()
-        cls.client = Client(cls.server.target, timeout=20.0)
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.client.close()
-        code = cls.server.stop()
-        if code not in (0, None):
-            print(f"note: youbot-server exited with {code}")
-
-    def setUp(self):
-        # Every test starts on a clean default house without a latched e-stop.
-        try:
-            self.client.release_estop()
-        except YoubotError:
-            pass
-        self.client.reset(cancel_mission=True)
+    SERVER_ARGS = {"speed": 0}
 
     def wait_sim_time(self, at_least: float, timeout: float = 30.0):
         return wait_until(lambda: self.client.state().sim_time >= at_least, timeout, what=f"sim time >= {at_least}")
@@ -229,7 +210,7 @@ class ApiE2E(unittest.TestCase):
 
     def test_map_streams_and_exports(self):
         self.wait_sim_time(1.0)
-        m = wait_until(lambda: _try_map(self.client), 30, what="a first map")
+        m = wait_until(lambda: try_map(self.client), 30, what="a first map")
         self.assertGreater(m.width, 0)
         self.assertEqual(m.grid.shape, (m.height, m.width))
         self.assertGreater(m.resolution, 0)
@@ -247,15 +228,6 @@ class ApiE2E(unittest.TestCase):
                 text = f.read()
             self.assertIn("resolution", text)
             self.assertIn("house.pgm", text)
-
-
-def _try_map(client):
-    try:
-        return client.get_map()
-    except YoubotError as e:
-        if e.code == grpc.StatusCode.FAILED_PRECONDITION:
-            return None
-        raise
 
 
 if __name__ == "__main__":

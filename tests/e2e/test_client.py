@@ -18,7 +18,7 @@ import unittest
 import grpc
 import numpy as np
 
-from harness import PYTHON, Server, ServerCase, cli_env, read_pgm, wait_until
+from harness import PYTHON, Server, ServerCase, cli_env, read_pgm, try_map, wait_until
 from youbot_client import Client, MapData, MissionInterrupted, MissionSummary, YoubotError, mission_pb2
 
 TERMINAL = (mission_pb2.SUCCEEDED, mission_pb2.FAILED, mission_pb2.CANCELED)
@@ -109,7 +109,7 @@ class ClientMissionsE2E(ServerCase):
 
     def test_export_pgm_yaml_and_png_match_the_grid(self):
         # A map with confidently free cells (<= 19, white in the PGM) and walls.
-        wait_until(lambda: _has_map(self.client) and int(((self.client.get_map().grid >= 0) &
+        wait_until(lambda: try_map(self.client) is not None and int(((self.client.get_map().grid >= 0) &
                                                            (self.client.get_map().grid <= 19)).sum()) > 100,
                    60, what="a map with free cells")
         self.client.pause()  # a frozen map, so the export and GetMap show the same grid
@@ -196,16 +196,6 @@ class CliExploreE2E(unittest.TestCase):
             if proc.poll() is None:
                 proc.kill()
                 proc.wait(10)
-
-
-def _has_map(client) -> bool:
-    try:
-        client.get_map()
-        return True
-    except YoubotError as e:
-        if e.code == grpc.StatusCode.FAILED_PRECONDITION:
-            return False
-        raise
 
 
 if __name__ == "__main__":
