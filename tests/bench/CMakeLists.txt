@@ -3,3 +3,7 @@ add_executable(youbot_bench bench_main.cc sim_speed_bench.cc)
 target_include_directories(youbot_bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(youbot_bench PRIVATE YOUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(youbot_bench PRIVATE youbot_sim)
+
+# Suite "slam" (slam_bench.cc): CARMEN logs and the facade without continuous GPS.
+target_sources(youbot_bench PRIVATE slam_bench.cc)
+target_link_libraries(youbot_bench PRIVATE youbot_autonomy youbot_autonomy_localization youbot_slam_carmen)

@@ -13,6 +13,7 @@ struct BenchOptions {
 };
 
 bool RunSimSpeed(const BenchOptions& options);
+bool RunSlam(const BenchOptions& options);  // slam_bench.cc: CARMEN logs, facade ATE and tick cost
 
 }  // namespace youbot::bench
 
