@@ -51,7 +51,7 @@ struct SlamLocalizerOptions {
   double drift_per_metre = 0.01;    // m/m since the last anchor
   double yaw_sigma_per_metre = 0.002;  // rad/m since the last anchor (kNone)
   double rerender_threshold = 0.02;    // m, largest node move that triggers a re-render
-  int rerender_scans_per_tick = 6;
+  int rerender_scans_per_tick = 2;
   double gps_yaw_sigma = 0.005;     // rad
   double gps_position_sigma = 0.01; // m
 };

@@ -6,6 +6,7 @@
 #define YOUBOT_TESTS_UNIT_LOCALIZATION_SLAM_EXPLORATION_H_
 
 #include <cmath>
+#include <ctime>
 #include <random>
 #include <string>
 #include <vector>
@@ -50,6 +51,13 @@ class SlippingEncoders {
   WheelEncoders out_;
 };
 
+// CPU time of the calling thread, ms (other processes on a loaded machine do not count).
+inline double SlamThreadCpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 struct SlamExplorationResult {
   BehaviorState state = BehaviorState::kIdle;
   double time = 0.0;
@@ -60,6 +68,7 @@ struct SlamExplorationResult {
   double first_half_rmse = 0.0, second_half_rmse = 0.0;  // nodes by time
   int nodes = 0;
   std::vector<double> navigation_ms, optimization_ms;  // per tick, facade wall time
+  std::vector<double> navigation_cpu_ms, optimization_cpu_ms;  // per tick, thread CPU time
   double final_sigma = 0.0;                      // reported position sigma at the end
   double max_pose_step = 0.0;                    // largest tick-to-tick change of the estimate beyond the truth's, m
 };
@@ -114,13 +123,16 @@ inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, Local
     dead_reckoning.Update(sensors.wheels);
     truth_map.push_back(localization::Between(start, world.pose()));
     odometry.push_back(dead_reckoning.pose());
+    const double cpu_start = SlamThreadCpuMs();
     autonomy.Observe(sensors);
     if (!started) {
       autonomy.StartExplore({});
       started = true;
     }
     const CommandFrame command = autonomy.Act(sensors);
+    const double cpu = SlamThreadCpuMs() - cpu_start;
     (autonomy.last_tick_optimized() ? result.optimization_ms : result.navigation_ms).push_back(autonomy.last_tick_ms());
+    (autonomy.last_tick_optimized() ? result.optimization_cpu_ms : result.navigation_cpu_ms).push_back(cpu);
     const Eigen::Vector3d estimate = autonomy.pose().pose;
     if (truth_map.size() > 1) {
       const Eigen::Vector2d truth_step = truth_map.back().head<2>() - truth_map[truth_map.size() - 2].head<2>();

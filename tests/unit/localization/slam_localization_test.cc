@@ -12,10 +12,11 @@ namespace {
 void Print(const char* name, const SlamExplorationResult& r) {
   std::printf(
       "%-24s state=%d time=%.1fs coverage=%.4f nodes=%d ATE rmse=%.4f max=%.4f m (odometry %.4f) halves %.4f/%.4f "
-      "heading=%.3f deg sigma=%.3f step=%.4f nav p99=%.2f opt p99=%.2f ms\n",
+      "heading=%.3f deg sigma=%.3f step=%.4f nav p99=%.2f opt p99=%.2f ms (cpu %.2f / %.2f)\n",
       name, static_cast<int>(r.state), r.time, r.coverage, r.nodes, r.ate_rmse, r.ate_max, r.odometry_rmse,
       r.first_half_rmse, r.second_half_rmse, r.heading_error_deg, r.final_sigma, r.max_pose_step,
-      Percentile(r.navigation_ms, 0.99), Percentile(r.optimization_ms, 0.99));
+      Percentile(r.navigation_ms, 0.99), Percentile(r.optimization_ms, 0.99), Percentile(r.navigation_cpu_ms, 0.99),
+      Percentile(r.optimization_cpu_ms, 0.99));
 }
 
 WorldLayout House() { return MakeHouse(10.0, 8.0, 3, 2, 1); }
@@ -44,9 +45,11 @@ TEST(SlamLocalization, PeriodicGpsExploresTheHouseWithoutJumps) {
 }
 
 TEST(SlamLocalization, WithoutLoopClosureTheErrorGrows) {
+  // The 15 x 15 m house: long loops between revisits, wheels slipping 3x the default.
+  const WorldLayout house = MakeHouse(15.0, 15.0, 3, 3, 2);
   const std::string no_closure = R"({"slam": {"slam": {"pose_graph": {"loop_closure_enabled": false}}}})";
-  const SlamExplorationResult with = RunSlamExploration(House(), LocalizationMode::kNone, "", 400.0, 3.0);
-  const SlamExplorationResult without = RunSlamExploration(House(), LocalizationMode::kNone, no_closure, 400.0, 3.0);
+  const SlamExplorationResult with = RunSlamExploration(house, LocalizationMode::kNone, "", 600.0, 3.0);
+  const SlamExplorationResult without = RunSlamExploration(house, LocalizationMode::kNone, no_closure, 600.0, 3.0);
   Print("NONE slip x3", with);
   Print("NONE slip x3, no closure", without);
   EXPECT_GT(without.ate_rmse, with.ate_rmse);
