@@ -3,6 +3,7 @@
 #include "server/api/map_export.h"
 #include "server/api/services.h"
 #include "server/api/stream_slot.h"
+#include "server/missions/identify_tables_mission.h"
 
 namespace youbot::server::api {
 namespace {
@@ -18,6 +19,9 @@ grpc::Status MapServiceImpl::GetMap(grpc::ServerContext*, const v1::GetMapReques
   auto map = c_.hub.map.Get();
   if (!map) return NoMap();
   *resp = *map;
+  if (resp->tables().empty())
+    if (auto tables = LatestTables(c_.missions.List(MissionRunner::kDefaultHistory)))
+      for (auto& t : *tables) *resp->add_tables() = std::move(t);
   return grpc::Status::OK;
 }
 
@@ -74,8 +78,11 @@ grpc::Status MapServiceImpl::ExportMap(grpc::ServerContext* ctx, const v1::Expor
 }
 
 grpc::Status MapServiceImpl::ListTables(grpc::ServerContext*, const v1::ListTablesRequest*,
-                                        v1::ListTablesResponse*) {
-  return grpc::Status::OK;  // tables come with IdentifyTables, not implemented yet
+                                        v1::ListTablesResponse* resp) {
+  // The last identification's tables; empty before one succeeded.
+  if (auto tables = LatestTables(c_.missions.List(MissionRunner::kDefaultHistory)))
+    for (auto& t : *tables) *resp->add_tables() = std::move(t);
+  return grpc::Status::OK;
 }
 
 }  // namespace youbot::server::api

@@ -2,6 +2,7 @@
 
 #include "server/api/services.h"
 #include "server/missions/explore_mission.h"
+#include "server/missions/identify_tables_mission.h"
 #include "server/missions/scripted_drive.h"
 
 namespace youbot::server::api {
@@ -34,11 +35,27 @@ grpc::Status MissionServiceImpl::Explore(grpc::ServerContext* ctx, const v1::Exp
 
 grpc::Status MissionServiceImpl::IdentifyTables(grpc::ServerContext* ctx,
                                                 const v1::IdentifyTablesRequest* req,
-                                                v1::Mission*) {
+                                                v1::Mission* resp) {
   if (auto s = CheckAuth(c_.auth, ctx); !s.ok()) return s;
-  return {grpc::StatusCode::UNIMPLEMENTED,
-          "IdentifyTables is not implemented in this server version yet; Explore and "
-          "ScriptedDrive are available"};
+  if (auto s = CheckRequestId(req->request_id()); !s.ok()) return s;
+  const bool explore_first = req->explore_first();
+  if (!explore_first) {
+    // An explored map: the newest EXPLORE mission succeeded, and no Reset came after it.
+    const auto status = c_.hub.status.Get();
+    bool explored = false;
+    for (const auto& m : c_.missions.List(MissionRunner::kDefaultHistory)) {
+      if (m.kind() != v1::EXPLORE) continue;
+      explored = m.state() == v1::SUCCEEDED && (!status || m.finished_sim_time() <= status->sim_time());
+      break;
+    }
+    if (!explored)
+      return {grpc::StatusCode::FAILED_PRECONDITION,
+              "no explored map: run Explore to the end first, or set explore_first in the "
+              "IdentifyTablesRequest"};
+  }
+  return c_.runner.StartMission(
+      v1::IDENTIFY_TABLES, req->request_id(),
+      [explore_first] { return std::make_unique<IdentifyTablesTask>(explore_first); }, resp);
 }
 
 grpc::Status MissionServiceImpl::TransferObjects(grpc::ServerContext* ctx,

@@ -18,3 +18,15 @@ target_compile_definitions(youbot_server_integration_tests PRIVATE
 gtest_discover_tests(youbot_server_integration_tests
   PROPERTIES TIMEOUT 300 LABELS integration
   DISCOVERY_TIMEOUT 60)
+
+# IdentifyTables on the default house (explore, identify, score against ground truth).
+add_executable(youbot_identify_tables_integration_test test_server.cc identify_tables_test.cc)
+target_link_libraries(youbot_identify_tables_integration_test PRIVATE
+  youbot_server_app youbot_sim GTest::gtest GTest::gtest_main)
+target_compile_definitions(youbot_identify_tables_integration_test PRIVATE
+  YOUBOT_TEST_SCENARIO="${PROJECT_SOURCE_DIR}/sim/scenarios/default_house.json"
+  YOUBOT_TEST_WEB_ROOT="${PROJECT_SOURCE_DIR}/web"
+  YOUBOT_TEST_PROTO_ROOT="${PROJECT_SOURCE_DIR}/proto")
+gtest_discover_tests(youbot_identify_tables_integration_test
+  PROPERTIES TIMEOUT 900 LABELS integration
+  DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,124 @@
+#include "server/missions/identify_tables_mission.h"
+
+#include <algorithm>
+
+namespace youbot::server {
+namespace {
+
+v1::TableKind ToProto(autonomy::TableKind kind) {
+  switch (kind) {
+    case autonomy::TableKind::kEmpty: return v1::EMPTY;
+    case autonomy::TableKind::kEasy: return v1::EASY;
+    case autonomy::TableKind::kHard: return v1::HARD;
+    default: return v1::TABLE_KIND_UNSPECIFIED;
+  }
+}
+
+v1::ObjectShape ToProto(autonomy::ObjectShapeGuess shape) {
+  switch (shape) {
+    case autonomy::ObjectShapeGuess::kBox: return v1::BOX;
+    case autonomy::ObjectShapeGuess::kCylinder: return v1::CYLINDER;
+    default: return v1::OBJECT_SHAPE_UNSPECIFIED;
+  }
+}
+
+}  // namespace
+
+void ToProto(const autonomy::TableReport& t, v1::TableObservation* out) {
+  out->set_id(t.id);
+  out->set_x(t.center.x());
+  out->set_y(t.center.y());
+  out->set_radius(t.radius);
+  out->set_kind(ToProto(t.kind));
+  out->set_confidence(t.confidence);
+  for (const auto& o : t.objects) {
+    auto* p = out->add_objects();
+    p->set_x(o.center.x());
+    p->set_y(o.center.y());
+    p->set_z(o.center.z());
+    p->mutable_size()->set_x(o.size.x());
+    p->mutable_size()->set_y(o.size.y());
+    p->mutable_size()->set_z(o.size.z());
+    p->set_shape(ToProto(o.shape));
+    p->set_yaw(o.yaw);
+  }
+}
+
+std::optional<std::vector<v1::TableObservation>> LatestTables(const std::vector<v1::Mission>& missions) {
+  // Newest first (MissionRunner::List); take the first succeeded identification.
+  for (const v1::Mission& m : missions) {
+    if (m.kind() != v1::IDENTIFY_TABLES || m.state() != v1::SUCCEEDED || !m.has_identify_tables()) continue;
+    return std::vector<v1::TableObservation>(m.identify_tables().tables().begin(), m.identify_tables().tables().end());
+  }
+  return std::nullopt;
+}
+
+void IdentifyTablesTask::Start(MissionContext& ctx, v1::Mission& mission) {
+  started_ = ctx.sim_time;
+  if (!ctx.autonomy.explored() && !explore_first_) {
+    unexplored_ = true;
+    return;
+  }
+  if (!ctx.autonomy.explored()) {
+    exploring_ = true;
+    ctx.autonomy.StartExplore({});
+    mission.set_phase("exploring");
+    return;
+  }
+  ctx.autonomy.StartIdentifyTables();
+  mission.set_phase("detecting");
+}
+
+TaskOutcome IdentifyTablesTask::Tick(MissionContext& ctx, v1::Mission& mission, autonomy::CommandFrame& command) {
+  if (unexplored_) {
+    mission.set_error("no explored map: run Explore first, or call IdentifyTables with explore_first");
+    command.base = {};
+    return TaskOutcome::kFailed;
+  }
+  command = ctx.autonomy.Act(ctx.sensors);
+  const autonomy::BehaviorStatus& st = ctx.autonomy.status();
+  auto* progress = mission.mutable_progress();
+  progress->set_elapsed(ctx.sim_time - started_);
+  progress->set_distance_travelled(st.distance_travelled);
+  if (exploring_) {
+    progress->set_fraction(0.5 * st.fraction);
+    if (!st.phase.empty()) mission.set_phase("exploring: " + st.phase);
+    if (st.state == autonomy::BehaviorState::kSucceeded) {
+      exploring_ = false;
+      ctx.autonomy.StartIdentifyTables();
+      mission.set_phase("detecting");
+      return TaskOutcome::kRunning;
+    }
+  } else {
+    progress->set_fraction(explore_first_ ? 0.5 + 0.5 * st.fraction : st.fraction);
+    progress->set_item_count(3);
+    progress->set_item(static_cast<uint32_t>(std::max(0, st.frontier_count)));
+    if (!st.phase.empty()) mission.set_phase(st.phase);
+  }
+  switch (st.state) {
+    case autonomy::BehaviorState::kIdle:
+    case autonomy::BehaviorState::kRunning:
+      return TaskOutcome::kRunning;
+    case autonomy::BehaviorState::kSucceeded: {
+      auto* result = mission.mutable_identify_tables();
+      for (const auto& t : ctx.autonomy.tables()) ToProto(t, result->add_tables());
+      command.base = {};
+      return TaskOutcome::kSucceeded;
+    }
+    case autonomy::BehaviorState::kFailed:
+      mission.set_error(st.error.empty() ? "table identification failed" : st.error);
+      command.base = {};
+      return TaskOutcome::kFailed;
+    case autonomy::BehaviorState::kCanceled:
+      command.base = {};
+      return TaskOutcome::kCanceled;
+  }
+  return TaskOutcome::kRunning;
+}
+
+void IdentifyTablesTask::Stop(autonomy::Autonomy& autonomy) {
+  if (!stopped_) autonomy.Cancel();
+  stopped_ = true;
+}
+
+}  // namespace youbot::server

@@ -1,0 +1,87 @@
+// IdentifyTables end to end in-process: on the default house, explore, identify, and score
+// the tables against ground truth (centre, radius, kind); the API's preconditions and the
+// places the result is served from (mission result, ListTables, map snapshots).
+#include <cmath>
+#include <cstdio>
+
+#include "tests/integration/server/test_server.h"
+
+namespace youbot::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+// A map-frame point in the world frame, with the map origin's pose in the world.
+std::pair<double, double> ToWorld(const v1::Pose2D& origin, double x, double y) {
+  const double c = std::cos(origin.yaw()), s = std::sin(origin.yaw());
+  return {origin.x() + c * x - s * y, origin.y() + s * x + c * y};
+}
+
+TEST_F(ServerTest, IdentifyTablesNeedsAnExploredMap) {
+  v1::IdentifyTablesRequest req;
+  v1::Mission m;
+  auto c1 = Ctx();
+  const grpc::Status st = mission_->IdentifyTables(c1.get(), req, &m);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(st.error_message().find("explore"), std::string::npos) << st.error_message();
+  v1::ListTablesResponse tables;
+  auto c2 = Ctx(false);
+  ASSERT_TRUE(map_->ListTables(c2.get(), {}, &tables).ok());
+  EXPECT_EQ(tables.tables_size(), 0);
+}
+
+TEST_F(ServerTest, IdentifyTablesOnTheDefaultHouseMatchesGroundTruth) {
+  v1::ExploreRequest explore;
+  v1::Mission m;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->Explore(c1.get(), explore, &m).ok());
+  const v1::Mission explored = WaitTerminal(m.id(), 900.0);
+  ASSERT_EQ(explored.state(), v1::SUCCEEDED) << explored.error();
+
+  v1::IdentifyTablesRequest req;
+  req.set_request_id("identify-1");
+  auto c2 = Ctx();
+  ASSERT_TRUE(mission_->IdentifyTables(c2.get(), req, &m).ok());
+  EXPECT_EQ(m.kind(), v1::IDENTIFY_TABLES);
+  const v1::Mission done = WaitTerminal(m.id(), 900.0);
+  ASSERT_EQ(done.state(), v1::SUCCEEDED) << done.error();
+  std::printf("identify: %.1f s of sim time, %d tables\n", done.finished_sim_time() - done.created_sim_time(),
+              done.identify_tables().tables_size());
+
+  const v1::GroundTruth truth = Truth();
+  ASSERT_EQ(truth.tables_size(), 3);
+  const auto& found = done.identify_tables().tables();
+  EXPECT_EQ(found.size(), 3);
+  for (const v1::TableTruth& t : truth.tables()) {
+    const v1::TableObservation* best = nullptr;
+    double best_d = 1e9;
+    for (const auto& f : found) {
+      const auto [x, y] = ToWorld(truth.map_origin_in_world(), f.x(), f.y());
+      const double d = std::hypot(x - t.x(), y - t.y());
+      if (d < best_d) {
+        best_d = d;
+        best = &f;
+      }
+    }
+    ASSERT_NE(best, nullptr) << t.name();
+    std::printf("  %s truth %s: centre error %.1f mm, radius %.4f (truth %.4f), kind %s conf %.2f, %d objects\n",
+                t.name().c_str(), v1::TableKind_Name(t.kind()).c_str(), 1e3 * best_d, best->radius(), t.radius(),
+                v1::TableKind_Name(best->kind()).c_str(), best->confidence(), best->objects_size());
+    EXPECT_LT(best_d, 0.05) << t.name();
+    EXPECT_LT(std::abs(best->radius() - t.radius()), 0.02) << t.name();
+    EXPECT_EQ(best->kind(), t.kind()) << t.name();
+    EXPECT_GT(best->confidence(), 0.0) << t.name();
+  }
+
+  v1::ListTablesResponse listed;
+  auto c3 = Ctx(false);
+  ASSERT_TRUE(map_->ListTables(c3.get(), {}, &listed).ok());
+  EXPECT_EQ(listed.tables_size(), found.size());
+  v1::MapSnapshot snap;
+  auto c4 = Ctx(false);
+  ASSERT_TRUE(map_->GetMap(c4.get(), {}, &snap).ok());
+  EXPECT_EQ(snap.tables_size(), found.size());
+}
+
+}  // namespace
+}  // namespace youbot::test
