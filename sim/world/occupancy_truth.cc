@@ -140,4 +140,35 @@ OccupancyTruth ComputeOccupancyTruth(const Scenario& s, double resolution, doubl
   return g;
 }
 
+CoverageScore ScoreCoverage(const OccupancyTruth& truth, const MapRaster& map, int free_threshold) {
+  CoverageScore score;
+  score.reachable_free_cells = truth.reachable_free_count;
+  const double cell_area = truth.resolution * truth.resolution;
+  score.reachable_free_area = static_cast<double>(truth.reachable_free_count) * cell_area;
+  const bool usable = map.cells != nullptr && map.width > 0 && map.height > 0 && map.resolution > 0.0 &&
+                      map.cell_count >= static_cast<size_t>(map.width) * static_cast<size_t>(map.height);
+  if (!usable || truth.reachable_free_count == 0) return score;
+  // World point -> map frame: R(-yaw) (p - t).
+  const double c = std::cos(map.map_in_world.z()), s = std::sin(map.map_in_world.z());
+  for (int y = 0; y < truth.height; ++y) {
+    for (int x = 0; x < truth.width; ++x) {
+      if (!truth.reachable_free[truth.Index(x, y)]) continue;
+      const Eigen::Vector2d d = truth.CellCenter(x, y) - map.map_in_world.head<2>();
+      const Eigen::Vector2d m(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+      const double fx = std::floor((m.x() - map.origin.x()) / map.resolution);
+      const double fy = std::floor((m.y() - map.origin.y()) / map.resolution);
+      if (!(fx >= 0 && fy >= 0 && fx < map.width && fy < map.height)) continue;
+      const int8_t v = map.cells[static_cast<size_t>(fy) * static_cast<size_t>(map.width) + static_cast<size_t>(fx)];
+      if (v < 0) continue;
+      ++score.mapped_cells;
+      if (v < free_threshold) ++score.mapped_free_cells;
+    }
+  }
+  const double n = static_cast<double>(truth.reachable_free_count);
+  score.coverage = static_cast<double>(score.mapped_cells) / n;
+  score.free_coverage = static_cast<double>(score.mapped_free_cells) / n;
+  score.mapped_free_area = static_cast<double>(score.mapped_cells) * cell_area;
+  return score;
+}
+
 }  // namespace youbot::sim

@@ -7,6 +7,11 @@
 // traversable cells 8-connected to the start cell.
 // `reachable_free` is the free area the robot's disc sweeps from there: every free cell
 // within robot_radius of a reachable cell. Coverage is scored against reachable_free.
+//
+// ScoreCoverage compares a map in ROS OccupancyGrid convention (-1 unknown, 0..100, in a
+// frame whose pose in the world is map_in_world) with reachable_free: a reachable free
+// cell counts as mapped when the map cell under its centre is known (free or occupied),
+// and as mapped free when that cell is also below free_threshold.
 #ifndef YOUBOT_SIM_WORLD_OCCUPANCY_TRUTH_H_
 #define YOUBOT_SIM_WORLD_OCCUPANCY_TRUTH_H_
 
@@ -42,6 +47,30 @@ struct OccupancyTruth {
   Eigen::Vector2d CellCenter(int x, int y) const;
   double reachable_free_area() const { return static_cast<double>(reachable_free_count) * resolution * resolution; }
 };
+
+// A map to score, in ROS OccupancyGrid convention (row-major from `origin`, the outer
+// corner of cell (0, 0) in the map frame).
+struct MapRaster {
+  double resolution = 0.05;                          // m per cell
+  int width = 0;
+  int height = 0;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // map frame
+  const int8_t* cells = nullptr;                     // width * height values
+  size_t cell_count = 0;
+  Eigen::Vector3d map_in_world = Eigen::Vector3d::Zero();  // (x, y, yaw) of the map frame
+};
+
+struct CoverageScore {
+  size_t reachable_free_cells = 0;  // the truth's reachable free cells
+  size_t mapped_cells = 0;          // of them, known in the map
+  size_t mapped_free_cells = 0;     // of them, known free in the map
+  double coverage = 0.0;            // mapped_cells / reachable_free_cells (0 when none)
+  double free_coverage = 0.0;       // mapped_free_cells / reachable_free_cells
+  double reachable_free_area = 0.0; // m^2
+  double mapped_free_area = 0.0;    // m^2 of the reachable free area known in the map
+};
+
+CoverageScore ScoreCoverage(const OccupancyTruth& truth, const MapRaster& map, int free_threshold = 50);
 
 // Rasterises `scenario` over the walls' bounding box plus `margin`. robot_radius is the
 // clearance the robot's centre keeps from obstacles (0.30 m fits a 0.57 x 0.36 base turning

@@ -1,6 +1,8 @@
 // House generator: deterministic per seed, and every house follows the rules.
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -182,6 +184,61 @@ TEST(OccupancyTruthTest, SingleRoom) {
   ASSERT_TRUE(h.CellOf({-1.5, 1.0}, &x, &y));
   EXPECT_FALSE(h.reachable[h.Index(x, y)]);
   EXPECT_LT(h.reachable_free_area(), 0.75 * g.reachable_free_area());
+}
+
+// A map in its own frame (rotated and shifted against the world) scored against the truth.
+TEST(OccupancyTruthTest, ScoreCoverageCountsKnownCellsThroughTheMapFrame) {
+  Scenario s;
+  s.walls = {Wall{{-2.05, -2}, {2.05, -2}}, Wall{{-2.05, 2}, {2.05, 2}}, Wall{{-2, -2}, {-2, 2}}, Wall{{2, -2}, {2, 2}}};
+  s.tables = {Table{"a", {-20, 0}, TableKind::kEmpty}, Table{"b", {20, 0}, TableKind::kEasy},
+              Table{"c", {0, 0}, TableKind::kHard}};
+  s.robot_start = Eigen::Vector3d(1, 1, kPi / 2);
+  const OccupancyTruth g = ComputeOccupancyTruth(s, 0.05, 0.3, 0.5);
+  ASSERT_GT(g.reachable_free_count, 1000u);
+  // The map frame sits at the start pose (turned by 90 deg): world (x, y) is map (y - 1, 1 - x).
+  const int n = 200;  // 10 x 10 m around the map origin
+  std::vector<int8_t> cells(static_cast<size_t>(n) * n, -1);
+  MapRaster map;
+  map.resolution = 0.05;
+  map.width = map.height = n;
+  map.origin = Eigen::Vector2d(-5, -5);
+  map.cells = cells.data();
+  map.cell_count = cells.size();
+  map.map_in_world = s.robot_start;
+  CoverageScore none = ScoreCoverage(g, map);
+  EXPECT_EQ(none.mapped_cells, 0u);
+  EXPECT_DOUBLE_EQ(none.coverage, 0.0);
+  EXPECT_NEAR(none.reachable_free_area, g.reachable_free_area(), 1e-9);
+  // Mark known the map cells of world x > 0 (map y < 1): free, except a band that is occupied.
+  for (int row = 0; row < n; ++row) {
+    for (int col = 0; col < n; ++col) {
+      const double my = -5 + (row + 0.5) * 0.05;
+      if (my < 1.0) cells[static_cast<size_t>(row) * n + col] = my < 0.5 ? 0 : 100;
+    }
+  }
+  const CoverageScore half = ScoreCoverage(g, map);
+  size_t east = 0, east_free = 0;
+  for (int y = 0; y < g.height; ++y) {
+    for (int x = 0; x < g.width; ++x) {
+      const Eigen::Vector2d c = g.CellCenter(x, y);
+      if (!g.reachable_free[g.Index(x, y)] || c.x() <= 0.0) continue;
+      ++east;
+      east_free += c.x() > 0.5;
+    }
+  }
+  // Cells on the boundary lines may fall either side.
+  EXPECT_NEAR(static_cast<double>(half.mapped_cells), static_cast<double>(east), 80.0);
+  EXPECT_NEAR(static_cast<double>(half.mapped_free_cells), static_cast<double>(east_free), 80.0);
+  EXPECT_NEAR(half.coverage, static_cast<double>(east) / g.reachable_free_count, 0.02);
+  EXPECT_GT(half.coverage, 0.4);
+  EXPECT_LT(half.coverage, 0.6);
+  EXPECT_LT(half.free_coverage, half.coverage);
+  EXPECT_NEAR(half.mapped_free_area, half.mapped_cells * 0.05 * 0.05, 1e-9);
+  // All known: full coverage. A map too small for its size is not read.
+  std::fill(cells.begin(), cells.end(), int8_t{0});
+  EXPECT_DOUBLE_EQ(ScoreCoverage(g, map).coverage, 1.0);
+  map.cell_count = 10;
+  EXPECT_EQ(ScoreCoverage(g, map).mapped_cells, 0u);
 }
 
 TEST(OccupancyTruthTest, DefaultHouseReachable) {

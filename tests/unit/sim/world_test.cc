@@ -454,11 +454,14 @@ TEST(WorldTest, ObjectsSleepFarFromTheRobotAndWakeNearIt) {
   StepFor(*w, 2.0);
   EXPECT_EQ(w->sleeping_objects(), 10);
   const GroundTruth before = w->Truth();
-  // Put the robot next to the easy table (the dining room).
+  // Put the robot next to the easy table (the dining room, table at (0.3, -4.2)): the
+  // base's planar joints are world offsets, so shift them by the wanted displacement.
+  const Eigen::Vector2d target(0.3, -3.0);
   mjData* d = w->mutable_data();
-  d->qpos[0] = 0.3 - (-5.5);
-  d->qpos[1] = -3.0;
+  d->qpos[0] += target.x() - before.robot_pose.x();
+  d->qpos[1] += target.y() - before.robot_pose.y();
   w->Step();
+  ASSERT_LT((w->Truth().robot_pose.head<2>() - target).norm(), 0.01);
   EXPECT_EQ(w->sleeping_objects(), 5);  // the hard table's objects still sleep
   StepFor(*w, 1.0);
   const GroundTruth after = w->Truth();
