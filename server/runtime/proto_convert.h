@@ -36,10 +36,12 @@ void ToProto(const autonomy::LidarScan& scan, v1::LaserScan* out);
 // The map with the pose estimate it was built with.
 void ToProto(const autonomy::MapView& map, const autonomy::PoseEstimate& pose,
              v1::MapSnapshot* out);
-// Ground truth. The autonomy's map frame starts at the robot's start pose, so the
-// estimate is carried into the world by `start` before it is compared with the truth.
+// Ground truth. The estimate is carried into the world by the map frame's pose there
+// (`map_in_world`, the autonomy's own when it knows it; else the scenario's start pose,
+// where the map frame starts) before it is compared with the truth.
 void ToProto(const sim::GroundTruth& truth, const sim::Scenario& scenario,
-             const autonomy::PoseEstimate& estimate, v1::GroundTruth* out);
+             const autonomy::PoseEstimate& estimate,
+             const std::optional<Eigen::Vector3d>& map_in_world, v1::GroundTruth* out);
 
 }  // namespace youbot::server
 

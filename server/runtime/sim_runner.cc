@@ -368,6 +368,7 @@ grpc::Status SimRunner::DoReset(ResetSpec spec) {
   autonomy_ = std::move(autonomy);
   base_scenario_ = std::move(base);
   scenario_ = std::move(scenario);
+  occupancy_truth_.reset();
   ++reset_count_;
   steps_ = 0;
   manual_active_ = false;
@@ -450,7 +451,29 @@ grpc::Status SimRunner::GroundTruth(v1::GroundTruth* out) {
   grpc::Status st = Call(
       [this, truth] {
         if (!world_) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no world yet");
-        ToProto(world_->Truth(), scenario_, autonomy_->pose(), truth.get());
+        const std::optional<Eigen::Vector3d> map_in_world = autonomy_->map_in_world();
+        ToProto(world_->Truth(), scenario_, autonomy_->pose(), map_in_world, truth.get());
+        if (!occupancy_truth_) occupancy_truth_ = sim::ComputeOccupancyTruth(scenario_);
+        const uint64_t version = autonomy_->map_version();
+        sim::CoverageScore score;
+        score.reachable_free_area = occupancy_truth_->reachable_free_area();
+        if (version > 0) {
+          const autonomy::MapView map = autonomy_->map();
+          sim::MapRaster raster;
+          raster.resolution = map.resolution;
+          raster.width = map.width;
+          raster.height = map.height;
+          raster.origin = map.origin;
+          raster.cells = map.cells.data();
+          raster.cell_count = map.cells.size();
+          raster.map_in_world = map_in_world.value_or(scenario_.robot_start);
+          score = sim::ScoreCoverage(*occupancy_truth_, raster);
+        }
+        truth->set_reachable_free_area(score.reachable_free_area);
+        truth->set_mapped_free_area(score.mapped_free_area);
+        truth->set_coverage(score.coverage);
+        truth->set_free_coverage(score.free_coverage);
+        truth->set_map_version(version);
         return grpc::Status::OK;
       },
       options_.command_timeout);
@@ -493,6 +516,9 @@ grpc::Status SimRunner::CancelMission(const std::string& id, v1::Mission* out) {
         if (s.ok() && was_active) {
           StopBase();
           Event("mission", id + " canceled");
+          // Readers see the stopped base and no active mission as soon as the call returns.
+          PublishState(have_sensors_ ? &last_sensors_ : nullptr);
+          PublishStatus();
         }
         return s;
       },

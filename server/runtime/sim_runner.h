@@ -35,6 +35,7 @@
 #include "server/missions/mission_runner.h"
 #include "server/runtime/hub.h"
 #include "sim/scenario/scenario.h"
+#include "sim/world/occupancy_truth.h"
 #include "sim/world/world.h"
 #include "youbot/v1/mission.pb.h"
 #include "youbot/v1/simulation.pb.h"
@@ -93,6 +94,8 @@ class SimRunner {
   grpc::Status SetSpeed(double speed, v1::SimulationStatus* out);
   grpc::Status Pause(v1::SimulationStatus* out);
   grpc::Status Resume(v1::SimulationStatus* out);
+  // Ground truth, with the autonomy's current map scored against the true occupancy
+  // raster (coverage of the reachable free area) and the robot's wall/table contacts.
   grpc::Status GroundTruth(v1::GroundTruth* out);
 
   // Missions: queued here so the start is ordered with e-stop and reset.
@@ -152,6 +155,7 @@ class SimRunner {
   std::unique_ptr<autonomy::Autonomy> autonomy_;
   sim::Scenario base_scenario_;  // as given, before overrides
   sim::Scenario scenario_;       // what the world was built from
+  std::optional<sim::OccupancyTruth> occupancy_truth_;  // of scenario_, built on first use
   uint64_t reset_count_ = 0;
   int64_t steps_ = 0;
   double speed_ = 1.0;
