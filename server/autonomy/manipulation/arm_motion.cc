@@ -189,7 +189,9 @@ MotionResult ArmMotionPlanner::JointMove(const JointVector& from, const JointVec
 MotionResult ArmMotionPlanner::CartesianMove(const JointVector& from, const GripperPose& to, const ArmWorld& world,
                                              const std::optional<IkOptions>& ik_override) const {
   MotionResult r;
-  const IkOptions& ik_options = ik_override ? *ik_override : options_.ik;
+  IkOptions ik_options = options_.ik;
+  ik_options.roll_symmetric = ik_options.roll_symmetric || options_.symmetric_gripper;
+  if (ik_override) ik_options = *ik_override;
   const GripperPose start = kinematics_.Forward(from);
   const double dpitch = WrapAngle(to.pitch - start.pitch);
   double droll = WrapAngle(to.roll - start.roll);

@@ -74,12 +74,10 @@ struct MotionOptions {
   double robot_margin = 0.015;      // m kept from the robot's own body
   double table_margin = 0.005;      // m kept from tables and boxes
   double floor_margin = 0.02;       // m
-  // IK for Cartesian waypoints; the gripper is symmetric under a half turn of the roll.
-  IkOptions ik = [] {
-    IkOptions o;
-    o.roll_symmetric = true;
-    return o;
-  }();
+  IkOptions ik;                     // IK for Cartesian waypoints
+  // The empty gripper is symmetric under a half turn of the roll: Cartesian moves without an
+  // IK override may end at roll + pi.
+  bool symmetric_gripper = true;
 };
 
 struct JointTrajectory {

@@ -79,6 +79,14 @@ struct Candidate {
 
 }  // namespace
 
+IkOptions GraspIk(const GraspOptions& options, bool holding) {
+  IkOptions o;
+  o.limit_margin = options.limit_margin;
+  o.allow_flip = options.allow_flip;
+  o.roll_symmetric = !holding;
+  return o;
+}
+
 const char* ToString(GraspKind kind) { return kind == GraspKind::kTopDown ? "top-down" : "side"; }
 
 Eigen::Vector3d MapToBase(const Eigen::Vector3d& base_pose, const Eigen::Vector3d& p) {
@@ -240,12 +248,12 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
     if (first_reason.empty()) first_reason = reason;
   };
   for (const Candidate& c : candidates) {
-    const IkResult pre = k.Solve(c.pre, current, options.ik);
+    const IkResult pre = k.Solve(c.pre, current, GraspIk(options, false));
     if (pre.status != IkStatus::kOk) {
       note(std::string("pre-grasp ") + ToString(pre.status));
       continue;
     }
-    const IkResult g = k.Solve(c.grasp, pre.best.q, options.ik);
+    const IkResult g = k.Solve(c.grasp, pre.best.q, GraspIk(options, false));
     if (g.status != IkStatus::kOk) {
       note(std::string("grasp ") + ToString(g.status));
       continue;
@@ -270,8 +278,7 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
     }
     const GripperPose lift{c.grasp.position + Eigen::Vector3d(0, 0, options.lift_height), c.grasp.pitch, c.grasp.roll};
     const JointVector q_grasp = approach.trajectory.points.back();
-    IkOptions held_ik = options.ik;
-    held_ik.roll_symmetric = false;
+    const IkOptions held_ik = GraspIk(options, true);
     const MotionResult lifting = planner.CartesianMove(q_grasp, lift, world, held_ik);
     if (!lifting.ok) {
       note("lift: " + lifting.error);
@@ -332,8 +339,7 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
            std::fabs(WrapAngle(y.first - grasp.grasp.pitch)) + 0.5 * std::fabs(WrapAngle(y.second - grasp.grasp.roll));
   });
   // Holding the object, a half turn of the roll is no longer the same pose.
-  IkOptions held_ik = options.ik;
-  held_ik.roll_symmetric = false;
+  const IkOptions held_ik = GraspIk(options, true);
   std::string last_reason = "no orientation turns the object upright";
   for (const auto& [pitch, roll] : orientations) {
     // The grasp centre p with p + R(p) c = target; R depends on p's azimuth: iterate.

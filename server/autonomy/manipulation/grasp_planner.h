@@ -97,14 +97,13 @@ struct GraspOptions {
   double closed_gap = 0.002;        // m between the pads closed on nothing
   double held_tolerance = 0.012;    // m, |gap - width| of a held object
   double place_clearance = 0.003;   // m, object bottom above the table when released
-  IkOptions ik = [] {
-    IkOptions o;
-    o.allow_flip = false;
-    o.roll_symmetric = true;
-    o.limit_margin = 0.02;
-    return o;
-  }();
+  double limit_margin = 0.02;       // rad kept from the joint limits in grasp and place poses
+  bool allow_flip = false;          // grasp with the arm leaning back over its own axis
 };
+
+// The IK options of grasp and place poses; `holding` drops the roll symmetry (a half turn
+// of the gripper turns a held object too).
+IkOptions GraspIk(const GraspOptions& options, bool holding);
 
 struct GraspPlan {
   bool ok = false;
