@@ -39,7 +39,7 @@ Planned PlanCylinder() {
   perception::ObjectEstimate cylinder;
   const double bearing = 1.0;
   cylinder.center = {0.3 * std::cos(bearing), 0.3 * std::sin(bearing), kTable.height + 0.025};
-  cylinder.height = cube.length = 0.05;
+  cylinder.height = cylinder.length = 0.05;
   cylinder.shape = perception::ObjectShape::kCylinder;
   const Eigen::Vector3d base = DockPose(kTable, bearing);
   Planned p;
