@@ -7,3 +7,8 @@ target_link_libraries(youbot_bench PRIVATE youbot_sim)
 # Suite "slam" (slam_bench.cc): CARMEN logs and the facade without continuous GPS.
 target_sources(youbot_bench PRIVATE slam_bench.cc)
 target_link_libraries(youbot_bench PRIVATE youbot_autonomy youbot_autonomy_localization youbot_slam_carmen)
+
+# Suite "tables" (tables_bench.cc): IdentifyTables after a full exploration, scored
+# against the scenario's tables.
+target_sources(youbot_bench PRIVATE tables_bench.cc)
+target_link_libraries(youbot_bench PRIVATE youbot_autonomy youbot_perception)

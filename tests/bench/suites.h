@@ -14,6 +14,7 @@ struct BenchOptions {
 
 bool RunSimSpeed(const BenchOptions& options);
 bool RunSlam(const BenchOptions& options);  // slam_bench.cc: CARMEN logs, facade ATE and tick cost
+bool RunTables(const BenchOptions& options);  // tables_bench.cc: IdentifyTables after exploring
 
 }  // namespace youbot::bench
 

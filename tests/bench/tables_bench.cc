@@ -1,0 +1,211 @@
+// Tables: the IdentifyTables behaviour in the MuJoCo world after a full exploration, on the
+// default house and on generated houses (fixed seeds), scored against the scenario's tables.
+// Beside each detection figure, the same-run baseline is the map-only estimate: the best
+// Hough candidate of the explored map near each true table (no depth sensor).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "server/autonomy/autonomy.h"
+#include "server/autonomy/perception/table_detector.h"
+#include "sim/scenario/generator.h"
+#include "sim/scenario/scenario.h"
+#include "sim/sim_robot_io.h"
+#include "sim/world/world.h"
+#include "tests/bench/bench_table.h"
+#include "tests/bench/suites.h"
+
+namespace youbot::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace perception = autonomy::perception;
+
+const std::vector<uint32_t> kTableSeeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+
+struct TableScore {
+  bool found = false;
+  double center_error = 0.0;  // m
+  double radius_error = 0.0;  // m
+  double hough_error = -1.0;  // m, map-only baseline (-1 = no candidate near)
+  int truth = 0;              // 0 empty, 1 easy, 2 hard
+  int predicted = 3;          // 0..2, 3 = unknown / not found
+};
+
+struct HouseRun {
+  bool explored = false;
+  bool identified = false;
+  double explore_time = 0.0;   // s of sim time
+  double identify_time = 0.0;  // s of sim time
+  std::vector<TableScore> tables;
+  double wall = 0.0;
+};
+
+int KindIndex(autonomy::TableKind k) {
+  switch (k) {
+    case autonomy::TableKind::kEmpty: return 0;
+    case autonomy::TableKind::kEasy: return 1;
+    case autonomy::TableKind::kHard: return 2;
+    default: return 3;
+  }
+}
+
+int KindIndex(sim::TableKind k) {
+  switch (k) {
+    case sim::TableKind::kEmpty: return 0;
+    case sim::TableKind::kEasy: return 1;
+    default: return 2;
+  }
+}
+
+Eigen::Vector2d ToWorld(const Eigen::Vector3d& map_in_world, const Eigen::Vector2d& p) {
+  const double c = std::cos(map_in_world.z()), s = std::sin(map_in_world.z());
+  return map_in_world.head<2>() + Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+}
+
+HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double identify_limit) {
+  HouseRun r;
+  std::string error;
+  auto world = sim::World::Create(scenario, &error);
+  if (!world) {
+    std::fprintf(stderr, "tables bench: %s\n", error.c_str());
+    return r;
+  }
+  const auto start = Clock::now();
+  sim::SimRobotIO io(*world);
+  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  bool started = false, identifying = false;
+  double identify_start = 0.0;
+  std::vector<perception::TableCandidate> hough;
+  while (!world->diverged()) {
+    const autonomy::SensorFrame& sensors = io.Tick();
+    a.Observe(sensors);
+    if (!started) {
+      a.StartExplore({});
+      started = true;
+    }
+    io.Command(a.Act(sensors));
+    const autonomy::BehaviorState state = a.status().state;
+    if (!identifying) {
+      if (state == autonomy::BehaviorState::kSucceeded) {
+        r.explored = true;
+        r.explore_time = world->time();
+        const autonomy::MapView map = a.map();
+        perception::GridMap grid;
+        grid.resolution = map.resolution;
+        grid.width = map.width;
+        grid.height = map.height;
+        grid.origin = map.origin;
+        grid.cells = map.cells;
+        hough = perception::DetectTableCandidates(grid);
+        a.StartIdentifyTables();
+        identifying = true;
+        identify_start = world->time();
+      } else if (state != autonomy::BehaviorState::kRunning || world->time() > explore_limit) {
+        break;
+      }
+    } else if (state != autonomy::BehaviorState::kRunning || world->time() - identify_start > identify_limit) {
+      r.identified = state == autonomy::BehaviorState::kSucceeded;
+      r.identify_time = world->time() - identify_start;
+      break;
+    }
+    io.StepControlPeriod();
+  }
+  r.wall = std::chrono::duration<double>(Clock::now() - start).count();
+  const Eigen::Vector3d frame = a.map_in_world().value_or(scenario.robot_start);
+  for (const sim::Table& t : scenario.tables) {
+    TableScore s;
+    s.truth = KindIndex(t.kind);
+    double best = 1e9;
+    for (const autonomy::TableReport& f : a.tables()) {
+      const double d = (ToWorld(frame, f.center) - t.center).norm();
+      if (d < best && d < 0.3) {
+        best = d;
+        s.found = true;
+        s.center_error = d;
+        s.radius_error = std::abs(f.radius - t.radius);
+        s.predicted = KindIndex(f.kind);
+      }
+    }
+    double best_h = 0.3;
+    for (const perception::TableCandidate& c : hough) {
+      const double d = (ToWorld(frame, c.center) - t.center).norm();
+      if (d < best_h) {
+        best_h = d;
+        s.hough_error = d;
+      }
+    }
+    r.tables.push_back(s);
+  }
+  return r;
+}
+
+}  // namespace
+
+bool RunTables(const BenchOptions& options) {
+  struct House {
+    std::string name;
+    sim::Scenario scenario;
+  };
+  std::vector<House> houses;
+  const sim::ScenarioResult loaded = sim::LoadScenarioFile(options.default_house);
+  if (!loaded.scenario) {
+    std::fprintf(stderr, "tables bench: %s\n", loaded.error.c_str());
+    return false;
+  }
+  houses.push_back({"default house", *loaded.scenario});
+  if (!options.quick) {
+    for (uint32_t seed : kTableSeeds) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+  }
+  for (House& h : houses) h.scenario.localization = sim::LocalizationMode::kGpsAlways;
+
+  int confusion[3][4] = {};
+  std::vector<double> center, radius, hough, per_table;
+  int found = 0, total = 0, right = 0, hough_found = 0;
+  bool ok = true;
+  for (const House& h : houses) {
+    const HouseRun r = RunHouse(h.scenario, 480.0, 900.0);
+    int house_found = 0;
+    for (const TableScore& s : r.tables) {
+      ++total;
+      ++confusion[s.truth][s.predicted];
+      if (s.hough_error >= 0) {
+        ++hough_found;
+        hough.push_back(s.hough_error);
+      }
+      if (!s.found) continue;
+      ++found;
+      ++house_found;
+      right += s.truth == s.predicted;
+      center.push_back(s.center_error);
+      radius.push_back(s.radius_error);
+    }
+    if (r.identified && house_found > 0) per_table.push_back(r.identify_time / house_found);
+    std::fprintf(stderr, "tables bench: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found (%.0f s wall)\n",
+                 h.name.c_str(), r.explored, r.explore_time, r.identified, r.identify_time, house_found,
+                 r.tables.size(), r.wall);
+    ok = ok && r.explored;
+  }
+  const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
+  BenchTable table("Tables, GPS_ALWAYS, " + std::to_string(houses.size()) + " houses (" +
+                   std::to_string(total) + " tables)");
+  table.Add("tables found (centre within 0.3 m)", found, "", "map-only Hough candidates", hough_found);
+  table.Add("centre error p50", 1e3 * Quantile(center, 0.5), "mm", "Hough candidate", 1e3 * Quantile(hough, 0.5));
+  table.Add("centre error max", 1e3 * max_of(center), "mm", "Hough candidate", 1e3 * max_of(hough));
+  table.Add("radius error max", 1e3 * max_of(radius), "mm");
+  table.Add("classified right", right, "", "tables", total);
+  table.Add("identify mission time per table p50", Quantile(per_table, 0.5), "s");
+  table.Add("identify mission time per table max", max_of(per_table), "s");
+  table.Print();
+  std::printf("Classification confusion (rows truth, columns predicted empty/easy/hard/not found)\n");
+  const char* names[3] = {"empty", "easy", "hard"};
+  for (int t = 0; t < 3; ++t) {
+    std::printf("  %6s: %3d %3d %3d %3d\n", names[t], confusion[t][0], confusion[t][1], confusion[t][2],
+                confusion[t][3]);
+  }
+  return ok;
+}
+
+}  // namespace youbot::bench
