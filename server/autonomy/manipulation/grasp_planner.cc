@@ -221,6 +221,9 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
         }
         const Eigen::Vector3d axis = k.PoseToFrame(grasp).linear().col(2);
         candidates.push_back({GraspKind::kTopDown, grasp, {p - options.approach_distance * axis, pitch, roll}});
+        // At the edge of the reach: come in horizontally from the robot's side instead.
+        const Eigen::Vector3d in = Eigen::Vector3d(axis.x(), axis.y(), 0.0).normalized();
+        candidates.push_back({GraspKind::kTopDown, grasp, {p - options.approach_distance * in, pitch, roll}});
       }
     }
   }
@@ -276,13 +279,26 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
       note("approach: " + approach.error);
       continue;
     }
-    const GripperPose lift{c.grasp.position + Eigen::Vector3d(0, 0, options.lift_height), c.grasp.pitch, c.grasp.roll};
+    // Lift straight up; at the edge of the reach, clear the table first, then rise while
+    // pulling the object towards the robot.
     const JointVector q_grasp = approach.trajectory.points.back();
     const IkOptions held_ik = GraspIk(options, true);
-    const MotionResult lifting = planner.CartesianMove(q_grasp, lift, world, held_ik);
+    GripperPose lift{c.grasp.position + Eigen::Vector3d(0, 0, options.lift_height), c.grasp.pitch, c.grasp.roll};
+    MotionResult lifting = planner.CartesianMove(q_grasp, lift, world, held_ik);
     if (!lifting.ok) {
-      note("lift: " + lifting.error);
-      continue;
+      const Eigen::Vector3d axis = k.PoseToFrame(c.grasp).linear().col(2);
+      const Eigen::Vector3d in = -Eigen::Vector3d(axis.x(), axis.y(), 0.0).normalized();
+      const GripperPose clear{c.grasp.position + Eigen::Vector3d(0, 0, options.lift_clear), c.grasp.pitch, c.grasp.roll};
+      lift.position = c.grasp.position + Eigen::Vector3d(0, 0, options.lift_height) + options.lift_pull * in;
+      MotionResult first = planner.CartesianMove(q_grasp, clear, world, held_ik);
+      MotionResult second = first.ok ? planner.CartesianMove(first.trajectory.points.back(), lift, world, held_ik)
+                                     : MotionResult{};
+      if (!first.ok || !second.ok) {
+        note("lift: " + lifting.error);
+        continue;
+      }
+      lifting = first;
+      lifting.trajectory.Append(second.trajectory);
     }
     plan.ok = true;
     plan.kind = c.kind;

@@ -12,8 +12,10 @@
 //     a cylinder (for a box the pads must be within max_face_misalignment of its faces,
 //     which pitched grasps reach only when the arm plane is near a face direction, so
 //     steeper pitches are tried too); the approach comes along the gripper axis from
-//     approach_distance back (the wrist then needs less reach than straight above), the lift
-//     goes straight up. When no top-down grasp is
+//     approach_distance back (the wrist then needs less reach than straight above), or
+//     horizontally from the robot's side at the edge of the reach; the lift goes straight
+//     up, or at the edge of the reach lift_clear up and then up while pulling lift_pull
+//     towards the robot. When no top-down grasp is
 //     feasible, a side grasp (gripper horizontal, fingers closing horizontally) for
 //     cylinders and for boxes whose faces line up with the arm. Lying objects: top-down, the
 //     fingers closing across the object's axis, so that turning the gripper later brings the
@@ -89,6 +91,8 @@ struct GraspOptions {
   double max_face_misalignment = 0.17;  // rad between the pads and a box face
   double side_approach = 0.08;      // m, pre-grasp back along the gripper axis (side)
   double lift_height = 0.10;        // m
+  double lift_clear = 0.03;         // m straight up before pulling in (when straight up is out of reach)
+  double lift_pull = 0.10;          // m towards the robot while rising (idem)
   double side_min_height = 0.04;    // m, lowest side grasp centre above the table (palm)
   double side_box_alignment = 0.15; // rad, largest face misalignment for a side grasp
   bool allow_side = true;

@@ -28,7 +28,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DockOptions, standoff, bearing_s
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraspOptions, base_size, preferred_pitch, min_top_pitch, pitch_step,
                                                 grip_depth, tip_clearance, pad_half_length, pad_half_width,
                                                 palm_clearance, approach_distance, max_face_misalignment,
-                                                lift_height, side_min_height, side_box_alignment, allow_side,
+                                                lift_height, lift_clear, lift_pull, side_min_height, side_box_alignment, allow_side,
                                                 max_opening, opening_margin, closed_gap, held_tolerance,
                                                 place_clearance, limit_margin, allow_flip)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlacementOptions, rim_margin, spacing, ring_step, min_ring_radius)

@@ -12,3 +12,10 @@ if(TARGET youbot_autonomy_manipulation)
   target_compile_definitions(manipulation_physics_test PRIVATE YOUBOT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(manipulation_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
 endif()
+
+# Pick and place through RobotIO (SimRobotIO) in the default house.
+if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
+  add_executable(arm_sequence_physics_test arm_sequence_physics_test.cc)
+  target_link_libraries(arm_sequence_physics_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
+  gtest_discover_tests(arm_sequence_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
+endif()

@@ -135,6 +135,27 @@ TEST(GraspPlanner, TallCylinderIsGrippedBelowItsTop) {
   for (const JointVector& q : g.approach.points) EXPECT_FALSE(planner.Collision(q, world).has_value());
 }
 
+TEST(GraspPlanner, TallBoxAtTheEdgeOfTheReachIsLiftedWhilePulledIn) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  // 0.18 m from the centre, 0.44 m from the arm: straight up 10 cm is out of reach.
+  const ObjectEstimate box = Standing(OnRay(0.0, 0.18), 0.10, ObjectShape::kBox, 0.0);
+  const Eigen::Vector3d base = DockPose(kTable, DockBearing(kTable, box));
+  const GraspPlan g = PlanGrasp(box, base, kTable, planner, {0, 0, 0, 0, 0});
+  ASSERT_TRUE(g.ok) << g.reason;
+  const GripperPose at = k.Forward(g.q_grasp), up = k.Forward(g.q_lift);
+  EXPECT_NEAR(up.position.z() - at.position.z(), GraspOptions{}.lift_height, 1e-6);
+  const Eigen::Vector2d j1(k.geometry().j1[0], k.geometry().j1[1]);
+  EXPECT_NEAR((at.position.head<2>() - j1).norm() - (up.position.head<2>() - j1).norm(), GraspOptions{}.lift_pull, 1e-6);
+  // The first part of the lift is straight up, clear of the table.
+  for (const JointVector& q : g.lifting.points) {
+    const Eigen::Vector3d p = k.Forward(q).position;
+    if (p.z() < at.position.z() + GraspOptions{}.lift_clear - 1e-6) {
+      EXPECT_LT((p.head<2>() - at.position.head<2>()).norm(), 1e-3);
+    }
+  }
+}
+
 TEST(GraspPlanner, ObjectsOutOfReachAndTiltedOnesAreReported) {
   const ArmKinematics k;
   const ArmMotionPlanner planner(k);
