@@ -148,6 +148,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     map_ = map;
     Kick();
   }
+  // A new world has no map yet: drop a pending one of the old world.
+  void ClearMap() {
+    map_ = {};
+    sent_map_version_ = 0;
+  }
   void OfferEvent(const Frame& frame) {
     if (closed_) return;
     events_.push_back(frame);
@@ -439,6 +444,8 @@ void Dashboard::Impl::OfferMap(const std::shared_ptr<const v1::MapSnapshot>& map
   if (!map) {
     latest_map = {};
     prev_map = nullptr;
+    for (const auto& w : viewers)
+      if (auto s = w.lock()) s->ClearMap();
     return;
   }
   MapOffer offer;

@@ -397,17 +397,23 @@ export class MapView {
     return this._inflCanvas;
   }
 
-  _drawInflation(ctx) {
-    const img = this._inflationImage();
-    if (!img) return;
+  // An image of one pixel per grid cell, placed on the grid (map frame), sharp.
+  _drawGridImage(ctx, img, alpha) {
     const g = this.store.map.grid, o = g.origin || { x: 0, y: 0, yaw: 0 };
     ctx.save();
     ctx.imageSmoothingEnabled = false;
     ctx.translate(o.x || 0, o.y || 0);
     ctx.rotate(o.yaw || 0);
     ctx.scale(g.resolution, g.resolution);
+    ctx.globalAlpha = alpha;
     ctx.drawImage(img, 0, 0);
     ctx.restore();
+  }
+
+  _drawInflation(ctx) {
+    const img = this._inflationImage();
+    if (!img) return;
+    this._drawGridImage(ctx, img, 1);
     this.stats.inflationCells = this._inflCells;
   }
 
@@ -535,16 +541,7 @@ export class MapView {
 
   _drawMap(ctx) {
     const img = this._mapImage();
-    if (!img) return;
-    const g = this.store.map.grid, o = g.origin || { x: 0, y: 0, yaw: 0 };
-    ctx.save();
-    ctx.imageSmoothingEnabled = false;
-    ctx.translate(o.x || 0, o.y || 0);
-    ctx.rotate(o.yaw || 0);
-    ctx.scale(g.resolution, g.resolution);
-    ctx.globalAlpha = 0.9;
-    ctx.drawImage(img, 0, 0);
-    ctx.restore();
+    if (img) this._drawGridImage(ctx, img, 0.9);
   }
 
   _drawScene(ctx, px) {

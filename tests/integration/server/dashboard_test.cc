@@ -11,6 +11,8 @@
 #include <boost/beast/websocket.hpp>
 #include <nlohmann/json.hpp>
 
+#include "server/dashboard/history.h"
+#include "server/dashboard/map_tiles.h"
 #include "test_server.h"
 #include "youbot/v1/dashboard.pb.h"
 
@@ -22,6 +24,7 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 using namespace std::chrono_literals;
+namespace dashboard = server::dashboard;
 
 void SetTimeouts(tcp::socket& s) {
   timeval tv{5, 0};
@@ -233,6 +236,153 @@ TEST_F(DashboardTest, AStalledViewerIsDroppedAndTheSimKeepsGoing) {
   const double t0 = Status().sim_time();
   EXPECT_TRUE(WaitFor([&] { return app_->hub().viewers.load() == 0; }, 30s));
   EXPECT_GT(Status().sim_time(), t0 + 1.0);
+}
+
+v1::MapSnapshot Grid(uint64_t version, uint32_t w, uint32_t h, char fill) {
+  v1::MapSnapshot m;
+  m.set_version(version);
+  m.mutable_grid()->set_width(w);
+  m.mutable_grid()->set_height(h);
+  m.mutable_grid()->set_resolution(0.05);
+  m.mutable_grid()->set_data(std::string(static_cast<size_t>(w) * h, fill));
+  return m;
+}
+
+TEST(MapTiles, ChangedTilesRebuildTheNewGridAndBigChangesAreFull) {
+  v1::MapSnapshot a = Grid(1, 100, 70, static_cast<char>(-1));
+  v1::MapSnapshot b = a;
+  b.set_version(2);
+  std::string& cells = *b.mutable_grid()->mutable_data();
+  cells[0] = 0;             // tile (0, 0)
+  cells[69 * 100 + 99] = 100;  // the clipped corner tile (96.., 64..)
+  b.add_path()->set_x(1.5);
+  auto update = dashboard::DiffMaps(a, b);
+  ASSERT_TRUE(update);
+  EXPECT_EQ(update->base_version(), 1u);
+  ASSERT_EQ(update->tiles_size(), 2);
+  EXPECT_EQ(update->tiles(1).x(), 96u);
+  EXPECT_EQ(update->tiles(1).y(), 64u);
+  EXPECT_EQ(update->tiles(1).width(), 4u);
+  EXPECT_EQ(update->tiles(1).height(), 6u);
+  EXPECT_TRUE(update->snapshot().grid().data().empty());
+  EXPECT_EQ(update->snapshot().path_size(), 1);
+  v1::OccupancyGrid rebuilt = a.grid();
+  ASSERT_TRUE(dashboard::ApplyMapUpdate(*update, &rebuilt));
+  EXPECT_EQ(rebuilt.data(), b.grid().data());
+
+  // Nothing changed: no tiles. Everything changed, or the grid grew: a full frame.
+  auto same = dashboard::DiffMaps(b, b);
+  ASSERT_TRUE(same);
+  EXPECT_EQ(same->tiles_size(), 0);
+  EXPECT_FALSE(dashboard::DiffMaps(a, Grid(2, 100, 70, 0)));
+  EXPECT_FALSE(dashboard::DiffMaps(a, Grid(2, 120, 70, static_cast<char>(-1))));
+  EXPECT_NEAR(dashboard::FreeArea(b.grid()), 0.05 * 0.05, 1e-12);
+  // A tile that does not fit is refused.
+  v1::OccupancyGrid small = Grid(1, 10, 10, 0).grid();
+  EXPECT_FALSE(dashboard::ApplyMapUpdate(*update, &small));
+}
+
+TEST(DashboardHistory, DecimatesAndForgetsOnReset) {
+  dashboard::History h;
+  v1::SceneModel scene;
+  scene.set_reset_count(1);
+  for (const char* n : {"world", "table_1", "base", "arm_link_1"}) scene.add_body_names(n);
+  h.OnScene(scene);
+  EXPECT_EQ(h.base_body(), 2);
+  v1::RobotState st;
+  for (int i = 0; i < 200; ++i) {  // 0.01 m per 0.05 s: a sample every 0.05 m
+    st.set_sim_time(0.05 * i);
+    st.mutable_estimated_pose()->set_x(0.01 * i);
+    h.OnState(st);
+  }
+  const auto p = h.ToProto();
+  EXPECT_EQ(p.reset_count(), 1u);
+  EXPECT_EQ(p.trajectory_size() % 3, 0);
+  EXPECT_GE(p.trajectory_size() / 3, 35);
+  EXPECT_LE(p.trajectory_size() / 3, 45);
+  EXPECT_EQ(p.tick_ms_size(), 400);
+  for (int i = 0; i < 3 * static_cast<int>(dashboard::History::kMaxSamples); ++i) {
+    st.set_sim_time(10.0 + i);
+    h.OnState(st);
+  }
+  EXPECT_LE(h.ToProto().tick_ms_size(), 2 * static_cast<int>(dashboard::History::kMaxSamples));
+  h.OnScene(scene);  // the same world again (a reconnect): kept
+  EXPECT_GT(h.ToProto().trajectory_size(), 0);
+  scene.set_reset_count(2);
+  h.OnScene(scene);
+  EXPECT_EQ(h.ToProto().trajectory_size(), 0);
+}
+
+TEST_F(DashboardTest, MapStreamsAsFullGridThenTilesAndANewViewerGetsHistory) {
+  WsClient a(app_->http_port());
+  {
+    v1::ExploreRequest req;
+    v1::Mission m;
+    auto ctx = Ctx();
+    ASSERT_TRUE(mission_->Explore(ctx.get(), req, &m).ok());
+  }
+  // Viewer a: full grid first, then tile updates against the version it has.
+  v1::OccupancyGrid grid;
+  uint64_t version = 0;
+  int fulls = 0, updates = 0;
+  bool history = false;
+  v1::DashboardFrame f;
+  const auto deadline = std::chrono::steady_clock::now() + 90s;
+  while (std::chrono::steady_clock::now() < deadline && updates < 5) {
+    ASSERT_TRUE(a.Read(&f));
+    if (f.has_history()) history = true;
+    if (f.has_map()) {
+      ++fulls;
+      grid = f.map().grid();
+      version = f.map().version();
+    } else if (f.has_map_update()) {
+      ASSERT_GT(version, 0u) << "tiles before any full grid";
+      ASSERT_EQ(f.map_update().base_version(), version) << "tiles against a version this viewer lacks";
+      ASSERT_TRUE(dashboard::ApplyMapUpdate(f.map_update(), &grid));
+      version = f.map_update().snapshot().version();
+      ++updates;
+    }
+  }
+  EXPECT_TRUE(history);
+  EXPECT_GE(fulls, 1);
+  ASSERT_GE(updates, 5) << "full " << fulls;
+  // Viewer b joins: history (trajectory, coverage, the mission) and a full grid. Viewer a,
+  // reading on, reaches b's version with the same cells.
+  WsClient b(app_->http_port());
+  v1::MapSnapshot b_map;
+  bool b_history = false;
+  const auto deadline_b = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < deadline_b && !(b_map.version() && b_history)) {
+    ASSERT_TRUE(b.Read(&f));
+    EXPECT_FALSE(f.has_map_update() && !b_map.version()) << "tiles before the full grid";
+    if (f.has_map()) b_map = f.map();
+    if (f.has_history()) {
+      b_history = true;
+      EXPECT_GT(f.history().trajectory_size(), 0);
+      EXPECT_GT(f.history().coverage_size(), 0);
+      ASSERT_GE(f.history().missions_size(), 1);
+      EXPECT_EQ(f.history().missions(0).kind(), v1::EXPLORE);
+    }
+  }
+  ASSERT_TRUE(b_map.version() && b_history);
+  const auto deadline_a = std::chrono::steady_clock::now() + 30s;
+  while (std::chrono::steady_clock::now() < deadline_a && version < b_map.version()) {
+    ASSERT_TRUE(a.Read(&f));
+    if (f.has_map()) {
+      grid = f.map().grid();
+      version = f.map().version();
+    } else if (f.has_map_update() && f.map_update().base_version() == version) {
+      ASSERT_TRUE(dashboard::ApplyMapUpdate(f.map_update(), &grid));
+      version = f.map_update().snapshot().version();
+    }
+  }
+  ASSERT_EQ(version, b_map.version()) << "viewer a skipped b's version";
+  EXPECT_EQ(grid.data(), b_map.grid().data());
+  v1::Mission m;
+  auto ctx = Ctx();
+  v1::CancelMissionRequest cancel;
+  cancel.set_id(State().active_mission_id());
+  if (!cancel.id().empty()) mission_->CancelMission(ctx.get(), cancel, &m);
 }
 
 }  // namespace
