@@ -12,3 +12,7 @@ target_link_libraries(youbot_bench PRIVATE youbot_autonomy youbot_autonomy_local
 # against the scenario's tables.
 target_sources(youbot_bench PRIVATE tables_bench.cc)
 target_link_libraries(youbot_bench PRIVATE youbot_autonomy youbot_perception)
+
+# Suite "api" (api_bench.cc): the in-process server under the tests/load load generator.
+target_sources(youbot_bench PRIVATE api_bench.cc)
+target_link_libraries(youbot_bench PRIVATE youbot_server_app youbot_load_gen)
