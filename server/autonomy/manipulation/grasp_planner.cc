@@ -404,6 +404,28 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
   return plan;
 }
 
+MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
+                      const GraspOptions& options, const StowOptions& stow) {
+  const ArmKinematics& k = planner.kinematics();
+  ArmWorld world;
+  world.robot = RobotBody();
+  const IkOptions held_ik = GraspIk(options, true);
+  MotionResult last;
+  last.error = "no stow pose clears the robot";
+  for (double z = stow.min_height; z <= stow.max_height + 1e-9; z += stow.step) {
+    for (double d = stow.min_reach; d <= stow.max_reach + 1e-9; d += stow.step) {
+      const GripperPose pose{{k.geometry().j1[0] + d, 0.0, z}, grasp.grasp.pitch, grasp.grasp.roll};
+      const IkResult ik = k.Solve(pose, current, held_ik);
+      if (ik.status != IkStatus::kOk) continue;
+      if (planner.Collision(ik.best.q, world, grasp.held)) continue;
+      MotionResult move = planner.JointMove(current, ik.best.q, world, grasp.held);
+      if (move.ok) return move;
+      last = move;
+    }
+  }
+  return last;
+}
+
 std::vector<Eigen::Vector2d> PlacementCandidates(const TableEstimate& table, const PlacementOptions& options) {
   std::vector<Eigen::Vector2d> out;
   for (double r = table.radius - options.rim_margin; r >= options.min_ring_radius - 1e-9; r -= options.ring_step) {

@@ -147,6 +147,21 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
                     const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                     const GraspOptions& options = {});
 
+struct StowOptions {
+  double min_reach = 0.18;   // m ahead of the j1 axis, searched outwards
+  double max_reach = 0.40;
+  double min_height = 0.28;  // m, grasp centre above the floor, searched upwards
+  double max_height = 0.55;
+  double step = 0.02;        // m
+};
+
+// The carrying pose for a held object: the grasp's pitch and roll kept (a standing object
+// stays upright), the arm turned forward over the front of the base, the lowest and
+// nearest grasp-centre position where the arm and the object clear the robot's body.
+// Returns the joint move there from `current`.
+MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
+                      const GraspOptions& options = {}, const StowOptions& stow = {});
+
 struct PlacementOptions {
   double rim_margin = 0.08;   // m from the rim to the outer ring of spot centres
   double spacing = 0.10;      // m between spot centres (and from placed objects)

@@ -1,7 +1,7 @@
 // Pick and place through RobotIO in the default house: the base is teleported to the
 // planner's dock pose at the easy table, object estimates come from the true poses (ground
 // truth is fine here; perception has its own tests), and from then on only RobotIO is used:
-// ArmSequence streams arm targets and gripper commands through SimRobotIO and reads the
+// pick, stow (held 3 s), place. ArmSequence streams arm targets and gripper commands through SimRobotIO and reads the
 // measured joints and finger gap, tick by tick. Each object is set down standing at a free
 // spot of the same table; the truth must show it there, standing, and nothing on the floor.
 #include <mujoco/mujoco.h>
@@ -129,6 +129,24 @@ TEST_F(ArmSequencePhysicsTest, PicksAndPlacesEasyTableObjectsThroughRobotIo) {
     ASSERT_EQ(Run(&pick, 60.0), SequenceState::kDone) << before.name << ": " << pick.error();
     const double lifted = world_->Truth().objects[index].position.z() - before.position.z();
     EXPECT_GT(lifted, 0.09) << before.name;
+    // Stow for the drive and hold it there a while.
+    const MotionResult stow = PlanStow(g, planner, io_->Tick().arm.joints);
+    ASSERT_TRUE(stow.ok) << stow.error;
+    ArmStep hold;
+    hold.kind = ArmStep::Kind::kWait;
+    hold.name = "hold stowed";
+    hold.seconds = 3.0;
+    ArmStep check;
+    check.kind = ArmStep::Kind::kCheckHeld;
+    check.name = "still held";
+    check.grasp = g;
+    ArmStep to_stow;
+    to_stow.kind = ArmStep::Kind::kTrajectory;
+    to_stow.name = "stow";
+    to_stow.trajectory = stow.trajectory;
+    ArmSequence carry({to_stow, hold, check});
+    ASSERT_EQ(Run(&carry, 30.0), SequenceState::kDone) << before.name << ": " << carry.error();
+    EXPECT_LT(world_->Truth().objects[index].tilt, 10 * kPi / 180) << before.name << " tilts in the stow pose";
 
     // A free spot, clear of every object (including where this one stood).
     std::vector<Eigen::Vector2d> avoid = occupied;
@@ -138,7 +156,7 @@ TEST_F(ArmSequencePhysicsTest, PicksAndPlacesEasyTableObjectsThroughRobotIo) {
     for (int attempt = 0; attempt < 16 && !place; ++attempt) {
       const auto s = ChoosePlacementSpot(table_, avoid, j1);
       if (!s) break;
-      PlacePlan p = PlanPlace(g, *s, base, table_, planner, g.q_lift);
+      PlacePlan p = PlanPlace(g, *s, base, table_, planner, stow.trajectory.points.back());
       if (p.ok) {
         place = p;
         spot = *s;

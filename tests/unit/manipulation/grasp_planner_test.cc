@@ -240,6 +240,33 @@ TEST(GraspPlanner, LyingBoxIsGraspedAcrossItsAxis) {
   EXPECT_EQ(planned, 4);
 }
 
+TEST(GraspPlanner, StowCarriesTheObjectUprightOverTheBaseClearOfIt) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const double bearing = 2.0;
+  const Eigen::Vector3d base = DockPose(kTable, bearing);
+  for (double height : {0.06, 0.12}) {
+    const GraspPlan g = PlanGrasp(Standing(OnRay(bearing, 0.28), height, ObjectShape::kCylinder, 0.0), base, kTable,
+                                  planner, {0, 0, 0, 0, 0});
+    ASSERT_TRUE(g.ok) << g.reason;
+    const MotionResult stow = PlanStow(g, planner, g.q_lift);
+    ASSERT_TRUE(stow.ok) << stow.error;
+    const JointVector q = stow.trajectory.points.back();
+    EXPECT_NEAR(q[0], 0.0, 1e-9);  // arm turned forward
+    const Eigen::Isometry3d object = ObjectAt(k, q, g.held);
+    EXPECT_GT(object.linear().col(2).z(), 1 - 1e-6);  // still upright
+    // Ahead of the base centre, its bottom above the deck (the probes keep it off the
+    // lidar and the base with a margin).
+    EXPECT_GT(object.translation().x(), 0.0);
+    EXPECT_GT(object.translation().z() - height / 2, 0.15);
+    ArmWorld world;
+    world.robot = RobotBody();
+    for (int n = 0; n <= 100; ++n) {
+      EXPECT_FALSE(planner.Collision(stow.trajectory.Sample(stow.trajectory.duration() * n / 100), world, g.held));
+    }
+  }
+}
+
 TEST(Placement, CandidatesAreSpacedAndOnTheTable) {
   const PlacementOptions o;
   const std::vector<Eigen::Vector2d> c = PlacementCandidates(kTable, o);
