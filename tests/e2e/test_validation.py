@@ -65,6 +65,7 @@ class ValidationE2E(ServerCase):
             (m.Explore, mission_pb2.ExploreRequest(max_duration=NAN), "max_duration"),
             (m.Explore, mission_pb2.ExploreRequest(max_duration=-1), "max_duration"),
             (m.Explore, mission_pb2.ExploreRequest(request_id=long_id), "request_id"),
+            (m.IdentifyTables, mission_pb2.IdentifyTablesRequest(request_id=long_id), "request_id"),
             (m.ScriptedDrive, mission_pb2.ScriptedDriveRequest(speed_scale=1.5), "speed_scale"),
             (m.ScriptedDrive, mission_pb2.ScriptedDriveRequest(speed_scale=NAN), "speed_scale"),
             (m.ScriptedDrive, mission_pb2.ScriptedDriveRequest(request_id=long_id), "request_id"),
