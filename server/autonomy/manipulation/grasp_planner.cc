@@ -404,6 +404,34 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
   return plan;
 }
 
+std::vector<ObjectChoice> RankObjects(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                                      const ArmMotionPlanner& planner, const JointVector& current,
+                                      double min_clearance, const GraspOptions& options, const DockOptions& dock) {
+  std::vector<ObjectChoice> out;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    ObjectChoice c;
+    c.index = static_cast<int>(i);
+    for (size_t j = 0; j < objects.size(); ++j) {
+      if (j != i) c.clearance = std::min(c.clearance, perception::FootprintGap(objects[i], objects[j]));
+    }
+    c.bearing = DockBearing(table, objects[i], dock);
+    c.dock = DockPose(table, c.bearing, planner.kinematics().geometry(), dock);
+    if (c.clearance < min_clearance) {
+      c.reason = "too close to a neighbour for the fingers";
+    } else {
+      c.plan = PlanGrasp(objects[i], c.dock, table, planner, current, options);
+      c.graspable = c.plan.ok;
+      if (!c.plan.ok) c.reason = c.plan.reason;
+    }
+    out.push_back(std::move(c));
+  }
+  std::stable_sort(out.begin(), out.end(), [](const ObjectChoice& a, const ObjectChoice& b) {
+    if (a.graspable != b.graspable) return a.graspable;
+    return a.clearance > b.clearance;
+  });
+  return out;
+}
+
 MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
                       const GraspOptions& options, const StowOptions& stow) {
   const ArmKinematics& k = planner.kinematics();

@@ -147,6 +147,24 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
                     const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                     const GraspOptions& options = {});
 
+// The next object to pick: every estimate on the source table with its free space (the
+// smallest footprint gap to a neighbour, perception::FootprintGap) and a grasp planned from
+// its dock pose. Graspable ones (a plan, and at least min_clearance free for the open pads)
+// come first, the most free first; the others follow with the reason.
+struct ObjectChoice {
+  int index = -1;                 // into the estimates given
+  bool graspable = false;
+  std::string reason;             // when not graspable
+  double clearance = 1e9;         // m to the nearest neighbour's outline
+  double bearing = 0.0;           // rad, dock bearing
+  Eigen::Vector3d dock = Eigen::Vector3d::Zero();  // base pose (map frame)
+  GraspPlan plan;
+};
+std::vector<ObjectChoice> RankObjects(std::span<const perception::ObjectEstimate> objects, const TableEstimate& table,
+                                      const ArmMotionPlanner& planner, const JointVector& current,
+                                      double min_clearance = 0.03, const GraspOptions& options = {},
+                                      const DockOptions& dock = {});
+
 struct StowOptions {
   double min_reach = 0.18;   // m ahead of the j1 axis, searched outwards
   double max_reach = 0.40;

@@ -267,6 +267,38 @@ TEST(GraspPlanner, StowCarriesTheObjectUprightOverTheBaseClearOfIt) {
   }
 }
 
+TEST(GraspPlanner, RanksTheMostFreeGraspableObjectFirst) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  std::vector<ObjectEstimate> objects = {
+      Standing(OnRay(0.0, 0.28), 0.08, ObjectShape::kCylinder, 0.0),          // 0: touching 1
+      Standing(OnRay(0.0, 0.28) + Eigen::Vector2d(0, 0.055), 0.08, ObjectShape::kCylinder, 0.0),  // 1
+      Standing(OnRay(2.5, 0.30), 0.06, ObjectShape::kBox, 0.2),               // 2: alone
+      Standing(OnRay(-2.0, 0.03), 0.06, ObjectShape::kCylinder, 0.0),         // 3: at the centre
+      Standing(OnRay(-1.0, 0.30), 0.10, ObjectShape::kCylinder, 0.0),         // 4: alone
+  };
+  const std::vector<ObjectChoice> r = RankObjects(objects, kTable, planner, {0, 0, 0, 0, 0});
+  ASSERT_EQ(r.size(), objects.size());
+  // Graspable first, most free first.
+  ASSERT_TRUE(r[0].graspable) << r[0].reason;
+  ASSERT_TRUE(r[1].graspable) << r[1].reason;
+  EXPECT_TRUE((r[0].index == 2 || r[0].index == 4) && (r[1].index == 2 || r[1].index == 4));
+  EXPECT_GE(r[0].clearance, r[1].clearance);
+  for (size_t i = 2; i < r.size(); ++i) {
+    EXPECT_FALSE(r[i].graspable) << r[i].index;
+    if (r[i].index == 0 || r[i].index == 1) {
+      EXPECT_NE(r[i].reason.find("too close"), std::string::npos);
+      EXPECT_LT(r[i].clearance, 0.03);
+    }
+    if (r[i].index == 3) {
+      EXPECT_NE(r[i].reason.find("no feasible grasp"), std::string::npos) << r[i].reason;
+    }
+  }
+  // The plan of a chosen object is made from its dock pose.
+  EXPECT_TRUE(r[0].plan.ok);
+  EXPECT_LT((r[0].dock - DockPose(kTable, r[0].bearing)).norm(), 1e-12);
+}
+
 TEST(Placement, CandidatesAreSpacedAndOnTheTable) {
   const PlacementOptions o;
   const std::vector<Eigen::Vector2d> c = PlacementCandidates(kTable, o);
