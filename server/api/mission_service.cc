@@ -40,11 +40,13 @@ grpc::Status MissionServiceImpl::IdentifyTables(grpc::ServerContext* ctx,
   if (auto s = CheckRequestId(req->request_id()); !s.ok()) return s;
   const bool explore_first = req->explore_first();
   if (!explore_first) {
-    // An explored map: the newest EXPLORE mission succeeded, and no Reset came after it.
+    // An explored map: the newest EXPLORE mission (or identification, which explores when
+    // asked) succeeded, and no Reset came after it (sim time restarts at a Reset).
     const auto status = c_.hub.status.Get();
     bool explored = false;
     for (const auto& m : c_.missions.List(MissionRunner::kDefaultHistory)) {
-      if (m.kind() != v1::EXPLORE) continue;
+      const bool identified = m.kind() == v1::IDENTIFY_TABLES && m.state() == v1::SUCCEEDED;
+      if (m.kind() != v1::EXPLORE && !identified) continue;
       explored = m.state() == v1::SUCCEEDED && (!status || m.finished_sim_time() <= status->sim_time());
       break;
     }

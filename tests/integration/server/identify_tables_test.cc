@@ -83,5 +83,33 @@ TEST_F(ServerTest, IdentifyTablesOnTheDefaultHouseMatchesGroundTruth) {
   EXPECT_EQ(snap.tables_size(), found.size());
 }
 
+// One call from a fresh house: explore_first explores, then identifies.
+TEST_F(ServerTest, IdentifyTablesWithExploreFirstExploresThenIdentifies) {
+  v1::IdentifyTablesRequest req;
+  req.set_explore_first(true);
+  v1::Mission m;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->IdentifyTables(c1.get(), req, &m).ok());
+  const v1::Mission done = WaitTerminal(m.id(), 900.0);
+  ASSERT_EQ(done.state(), v1::SUCCEEDED) << done.error();
+  const v1::GroundTruth truth = Truth();
+  ASSERT_EQ(done.identify_tables().tables_size(), truth.tables_size());
+  int right = 0;
+  for (const v1::TableTruth& t : truth.tables()) {
+    for (const auto& f : done.identify_tables().tables()) {
+      const auto [x, y] = ToWorld(truth.map_origin_in_world(), f.x(), f.y());
+      if (std::hypot(x - t.x(), y - t.y()) < 0.05 && f.kind() == t.kind()) ++right;
+    }
+  }
+  EXPECT_EQ(right, truth.tables_size());
+  // A second identification needs no exploring: the map is explored now.
+  v1::IdentifyTablesRequest again;
+  auto c2 = Ctx();
+  ASSERT_TRUE(mission_->IdentifyTables(c2.get(), again, &m).ok());
+  const v1::Mission second = WaitTerminal(m.id(), 900.0);
+  EXPECT_EQ(second.state(), v1::SUCCEEDED) << second.error();
+  EXPECT_EQ(second.identify_tables().tables_size(), truth.tables_size());
+}
+
 }  // namespace
 }  // namespace youbot::test
