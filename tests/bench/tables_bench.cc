@@ -32,6 +32,7 @@ struct TableScore {
   double hough_error = -1.0;  // m, map-only baseline (-1 = no candidate near)
   int truth = 0;              // 0 empty, 1 easy, 2 hard
   int predicted = 3;          // 0..2, 3 = unknown / not found
+  const autonomy::TableReport* report = nullptr;  // while scoring only
 };
 
 struct HouseRun {
@@ -127,6 +128,24 @@ HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double id
         s.center_error = d;
         s.radius_error = std::abs(f.radius - t.radius);
         s.predicted = KindIndex(f.kind);
+        s.report = &f;
+      }
+    }
+    if (s.found && s.predicted != s.truth) {
+      // A wrong class: the deciding cue, what was seen and what is there.
+      std::fprintf(stderr, "tables bench: %s misclassified (%s, confidence %.2f)\n", t.name.c_str(),
+                   s.report->reason.c_str(), s.report->confidence);
+      for (const autonomy::ObservedObjectReport& o : s.report->objects) {
+        const Eigen::Vector2d w = ToWorld(frame, o.center.head<2>());
+        std::fprintf(stderr, "    seen (%.3f %.3f) length %.3f %s %s\n", w.x(), w.y(), o.size.z(),
+                     o.shape == autonomy::ObjectShapeGuess::kBox ? "box" : "cylinder",
+                     o.standing ? "standing" : "not standing");
+      }
+      for (const sim::Object& o : scenario.objects) {
+        if (o.table != t.name) continue;
+        std::fprintf(stderr, "    truth (%.3f %.3f) height %.3f %s rpy (%.2f %.2f %.2f)\n", o.position.x(),
+                     o.position.y(), o.size.z(), o.shape == sim::ObjectShape::kBox ? "box" : "cylinder", o.rpy.x(),
+                     o.rpy.y(), o.rpy.z());
       }
     }
     double best_h = 0.3;
@@ -137,6 +156,7 @@ HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double id
         s.hough_error = d;
       }
     }
+    s.report = nullptr;  // it points into this run's autonomy
     r.tables.push_back(s);
   }
   return r;
