@@ -90,6 +90,9 @@ bool RunSlam(const BenchOptions& options) {
     facade.Add(m + ": tick p50, optimisation", Quantile(r.optimization_ms, 0.5), "ms");
     facade.Add(m + ": tick p99, optimisation", Quantile(r.optimization_ms, 0.99), "ms");
     facade.Add(m + ": tick max, optimisation", Quantile(r.optimization_ms, 1.0), "ms");
+    facade.Add(m + ": tick p50, navigation, thread CPU", Quantile(r.navigation_cpu_ms, 0.5), "ms");
+    facade.Add(m + ": tick p99, navigation, thread CPU", Quantile(r.navigation_cpu_ms, 0.99), "ms");
+    facade.Add(m + ": tick p99, optimisation, thread CPU", Quantile(r.optimization_cpu_ms, 0.99), "ms");
     facade.Add(m + ": real-time factor (autonomy + synthetic world)", wall > 0.0 ? r.time / wall : 0.0, "x");
   }
   facade.Print();

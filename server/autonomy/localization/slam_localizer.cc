@@ -17,15 +17,26 @@ Eigen::Vector3d ToVector(const slam::Rigid2d& r) { return r.ToVector(); }
 
 nlohmann::json RobotSlamDefaults() {
   // 5 m Hokuyo at 20 Hz on a slow base: a node every 0.2 m or 3 deg; the correlative
-  // window covers what odometry can miss in one tick; submaps of 60 nodes.
+  // window covers what odometry can miss in one tick; the refinement's rotation prior
+  // is soft (5 instead of 40: the correlative step is 0.57 deg at 5 m, and a stiff prior
+  // kept that quantisation, 1.2 deg final heading error on the test house instead of
+  // 0.2 deg); submaps of 60 nodes; two
+  // loop-closure searches per node (one loses closures: 2 cm ATE instead of 1 cm),
+  // within +-0.2 rad (heading drifts far less between revisits; a third of the cost of
+  // +-30 deg, the same closures); loop closures weighted 20 / 40 (1/m, 1/rad) instead of
+  // 50 / 100: stiffer closures fought local SLAM on the 15 x 15 m house with 3x slip
+  // (ATE 9.7 cm, growing) where these keep it bounded (2.4 cm).
   return nlohmann::json::parse(R"({
     "local": {
       "motion_filter": {"max_distance_meters": 0.2, "max_angle_radians": 0.05, "max_time_seconds": 5.0},
       "real_time_correlative_scan_matcher": {"linear_search_window": 0.1, "angular_search_window": 0.1},
+      "gauss_newton_scan_matcher": {"rotation_weight": 5.0},
       "submaps": {"num_range_data": 60}
     },
     "pose_graph": {"optimize_every_n_nodes": 60, "min_nodes_between_optimizations": 20,
-                   "max_searches_per_node": 2}
+                   "max_searches_per_node": 2,
+                   "loop_closure_translation_weight": 20.0, "loop_closure_rotation_weight": 40.0,
+                   "constraint_builder": {"fast_correlative_scan_matcher": {"angular_search_window": 0.2}}}
   })");
 }
 

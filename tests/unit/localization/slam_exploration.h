@@ -64,7 +64,9 @@ struct SlamExplorationResult {
   double coverage = 0.0;
   double ate_rmse = 0.0, ate_max = 0.0;         // optimised nodes vs truth, m
   double odometry_rmse = 0.0;                    // dead reckoning at the same times, m
-  double heading_error_deg = 0.0;                // final estimate
+  double heading_error_deg = 0.0;                // final estimate, after the alignment
+  double raw_heading_error_deg = 0.0;            // final estimate, in the map frame as is
+  double node_heading_error_deg = 0.0;           // last optimised node, after the alignment
   double first_half_rmse = 0.0, second_half_rmse = 0.0;  // nodes by time
   int nodes = 0;
   std::vector<double> navigation_ms, optimization_ms;  // per tick, facade wall time
@@ -115,7 +117,7 @@ inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, Local
     if (mode == LocalizationMode::kNone) {
       sensors.gps.position.reset();
       sensors.gps.yaw.reset();
-    } else if (sensors.time - last_fix >= 60.0 - 1e-9) {
+    } else if (mode == LocalizationMode::kGpsAlways || sensors.time - last_fix >= 60.0 - 1e-9) {
       last_fix = sensors.time;
     } else {
       sensors.gps.position.reset();
@@ -193,6 +195,12 @@ inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, Local
   result.odometry_rmse = std::sqrt(odo_sum / est.size());
   result.first_half_rmse = std::sqrt(first / std::max(1, n_first));
   result.second_half_rmse = std::sqrt(second / std::max(1, n_second));
+  const double raw = autonomy.pose().pose.z();
+  result.raw_heading_error_deg =
+      std::abs(localization::NormalizeAngle(raw - truth_map.back().z())) * 180.0 / std::numbers::pi;
+  result.node_heading_error_deg =
+      std::abs(localization::NormalizeAngle(nodes.back().second.z() + align.z() - truth_map[ticks.back()].z())) * 180.0 /
+      std::numbers::pi;
   const double heading = autonomy.pose().pose.z() + align.z();
   result.heading_error_deg =
       std::abs(localization::NormalizeAngle(heading - truth_map.back().z())) * 180.0 / std::numbers::pi;
