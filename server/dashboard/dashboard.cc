@@ -532,8 +532,9 @@ void Dashboard::Impl::Tick() {
     OfferMap(map);
   }
   // Poses and state go out as soon as the sim publishes them, at most once per
-  // frame_period each (at speed 0 the sim publishes states far faster than a page draws).
-  if (now - last_state >= opt.frame_period) {
+  // frame_period and state_period (at speed 0 the sim publishes states far faster than a
+  // page draws).
+  if (now - last_state >= opt.state_period) {
     if (auto [state, v] = hub.state.GetWithVersion(); v != state_v) {
       state_v = v;
       last_state = now;

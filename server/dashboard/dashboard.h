@@ -3,8 +3,8 @@
 // HTTP serves web/ (and /proto/*.proto), GET /api/status as JSON, and upgrades /ws.
 // Each /ws viewer gets binary DashboardFrames: on connect the SceneModel, the history
 // (trajectory, coverage, tick times and missions since the Reset), the status and the
-// full map; then BodyPoses and RobotState (each at most once per frame_period, sent
-// within a poll period of the sim publishing them), the map when it changed (as the
+// full map; then BodyPoses and RobotState (at most once per frame_period and
+// state_period, sent within a poll period of the sim publishing them), the map when it changed (as the
 // changed 32x32 tiles when the viewer has the version before, else the full grid), the
 // status (4 Hz), mission changes and events. Every viewer has a latest-wins slot per
 // frame kind, so a slow viewer skips frames; one whose write makes no progress for the
@@ -36,7 +36,8 @@ struct DashboardOptions {
   size_t max_header = 8 * 1024;       // bytes of an HTTP request header
   size_t max_body = 64 * 1024;        // bytes of an HTTP request body
   std::chrono::milliseconds stall_timeout{5000};
-  std::chrono::milliseconds frame_period{20};  // poses/state at most 50 Hz
+  std::chrono::milliseconds frame_period{20};  // poses at most 50 Hz
+  std::chrono::milliseconds state_period{40};  // states (with the 684-ray scan) at most 25 Hz
 };
 
 class Dashboard {

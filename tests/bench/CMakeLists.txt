@@ -16,3 +16,7 @@ target_link_libraries(youbot_bench PRIVATE youbot_autonomy youbot_perception)
 # Suite "api" (api_bench.cc): the in-process server under the tests/load load generator.
 target_sources(youbot_bench PRIVATE api_bench.cc)
 target_link_libraries(youbot_bench PRIVATE youbot_server_app youbot_load_gen)
+
+# Suite "dashboard" (dashboard_bench.cc): the in-process server with WebSocket viewers.
+target_sources(youbot_bench PRIVATE dashboard_bench.cc)
+target_link_libraries(youbot_bench PRIVATE youbot_server_app)

@@ -13,6 +13,7 @@ struct BenchOptions {
 };
 
 bool RunSimSpeed(const BenchOptions& options);
+bool RunDashboard(const BenchOptions& options);  // dashboard_bench.cc: WebSocket viewers
 bool RunApi(const BenchOptions& options);  // api_bench.cc: gRPC callers, StreamMap, RTF under load
 bool RunSlam(const BenchOptions& options);  // slam_bench.cc: CARMEN logs, facade ATE and tick cost
 bool RunTables(const BenchOptions& options);  // tables_bench.cc: IdentifyTables after exploring
