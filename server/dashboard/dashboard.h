@@ -4,9 +4,9 @@
 // Each /ws viewer gets binary DashboardFrames: on connect the SceneModel, the history
 // (trajectory, coverage, tick times and missions since the Reset), the status and the
 // full map; then BodyPoses and RobotState (at most once per frame_period and
-// state_period, sent within a poll period of the sim publishing them), the map when it changed (as the
-// changed 32x32 tiles when the viewer has the version before, else the full grid), the
-// status (4 Hz), mission changes and events. Every viewer has a latest-wins slot per
+// state_period, sent within a poll period of the sim publishing them), the map when it
+// changed (as the changed 32x32 tiles when the viewer has the version before, else the
+// full grid), the status (4 Hz), mission changes and events. Every viewer has a latest-wins slot per
 // frame kind, so a slow viewer skips frames; one whose write makes no progress for the
 // stall timeout is dropped. The sim thread never waits for viewers: the gateway polls
 // the Hub every 5 ms. Text frames are JSON commands (see commands.h), answered by
