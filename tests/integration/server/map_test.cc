@@ -89,7 +89,17 @@ TEST_F(MapTest, StreamMapSendsSnapshotsAndRejectsABadRate) {
 }
 
 TEST_F(MapTest, ExportsPgmYamlAndPng) {
-  const v1::MapSnapshot map = WaitForMap();
+  // The first snapshot holds one scan: its free cells are only "probably free" (occupancy
+  // 42, between free_thresh and occupied_thresh), which map_server's trinary mode reads as
+  // unknown (205). After a few scans they are confidently free (<= 19, pixel 254).
+  v1::MapSnapshot map;
+  ASSERT_TRUE(WaitFor([&] {
+    auto ctx = Ctx(false);
+    if (!map_->GetMap(ctx.get(), {}, &map).ok()) return false;
+    size_t free = 0;
+    for (char c : map.grid().data()) free += c >= 0 && c <= 19;
+    return free > 100;
+  }, 20s));
   v1::ExportMapRequest req;
   req.set_format(v1::PGM_YAML);
   req.set_name("house");
@@ -134,6 +144,41 @@ TEST_F(MapTest, ExportsPgmYamlAndPng) {
   req.set_name("../etc/x");
   Export(*map_, req, &st);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+// GetGroundTruth scores the live map against the true occupancy raster.
+TEST_F(MapTest, GroundTruthScoresTheMapsCoverage) {
+  v1::SimulationStatus st;
+  auto c1 = Ctx();
+  ASSERT_TRUE(sim_->Pause(c1.get(), {}, &st).ok());
+  v1::ResetResponse resp;
+  auto c2 = Ctx(true, 60);
+  ASSERT_TRUE(sim_->Reset(c2.get(), {}, &resp).ok());  // paused: no scan yet
+  v1::GroundTruth none = Truth();
+  EXPECT_EQ(none.map_version(), 0u);
+  EXPECT_EQ(none.coverage(), 0.0);
+  EXPECT_EQ(none.mapped_free_area(), 0.0);
+  // The default house: about 15 x 15 m, most of it reachable.
+  EXPECT_GT(none.reachable_free_area(), 150.0);
+  EXPECT_LT(none.reachable_free_area(), 225.0);
+  auto c3 = Ctx();
+  ASSERT_TRUE(sim_->Resume(c3.get(), {}, &st).ok());
+  v1::GroundTruth t;
+  ASSERT_TRUE(WaitFor([&] {
+    t = Truth();
+    return t.free_coverage() > 0.0;
+  }, 20s));
+  // From the start pose the robot sees part of the house, not all of it.
+  EXPECT_GT(t.map_version(), 0u);
+  EXPECT_GT(t.coverage(), 0.05);
+  EXPECT_LT(t.coverage(), 0.9);
+  EXPECT_LE(t.free_coverage(), t.coverage());
+  EXPECT_NEAR(t.mapped_free_area(), t.coverage() * t.reachable_free_area(), 1e-6);
+  EXPECT_DOUBLE_EQ(t.reachable_free_area(), none.reachable_free_area());
+  EXPECT_EQ(t.wall_contacts(), 0u);
+  // The map frame starts at the robot's start pose.
+  EXPECT_NEAR(t.map_origin_in_world().x(), -5.5, 1e-6);
+  EXPECT_NEAR(t.map_origin_in_world().y(), 0.0, 1e-6);
 }
 
 TEST_F(MapTest, ListTablesIsEmptyBeforeIdentification) {

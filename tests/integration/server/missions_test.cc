@@ -199,13 +199,39 @@ TEST_F(ServerTest, ExploreIsWiredToTheAutonomyAndCancels) {
     auto ctx = Ctx(false);
     return mission_->GetMission(ctx.get(), get, &now).ok() && now.state() != v1::QUEUED;
   }, 10s));
+  // While it runs: the same request_id returns it, a second mission is ABORTED.
+  v1::Mission again;
+  auto c3 = Ctx();
+  ASSERT_TRUE(mission_->Explore(c3.get(), req, &again).ok());
+  EXPECT_EQ(again.id(), m.id());
+  v1::ExploreRequest other;
+  other.set_request_id("explore-2");
+  auto c4 = Ctx();
+  EXPECT_EQ(mission_->Explore(c4.get(), other, &again).error_code(), grpc::StatusCode::ABORTED);
+  // Progress reaches the mission record: the map grows, the robot drives.
+  ASSERT_TRUE(WaitFor([&] {
+    v1::GetMissionRequest get;
+    get.set_id(m.id());
+    v1::Mission now;
+    auto ctx = Ctx(false);
+    const v1::RobotState s = State();
+    return mission_->GetMission(ctx.get(), get, &now).ok() && now.progress().coverage() > 5.0 &&
+           now.progress().elapsed() > 0.0 && !now.phase().empty() &&
+           std::hypot(s.commanded_velocity().forward(), s.commanded_velocity().lateral()) > 0.05;
+  }, 60s));
   v1::CancelMissionRequest cancel;
   cancel.set_id(m.id());
   v1::Mission after;
   auto c2 = Ctx();
   ASSERT_TRUE(mission_->CancelMission(c2.get(), cancel, &after).ok());
-  EXPECT_TRUE(server::IsTerminal(after.state()));
-  EXPECT_EQ(State().active_mission_id(), "");
+  EXPECT_EQ(after.state(), v1::CANCELED);
+  // Cancel stops the base at once: the very next read shows no mission and a zero command.
+  const v1::RobotState s = State();
+  EXPECT_EQ(s.active_mission_id(), "");
+  EXPECT_EQ(s.commanded_velocity().forward(), 0.0);
+  EXPECT_EQ(s.commanded_velocity().lateral(), 0.0);
+  EXPECT_EQ(s.commanded_velocity().yaw_rate(), 0.0);
+  EXPECT_EQ(Status().active_mission_id(), "");
 }
 
 TEST_F(ServerTest, PhysicsDivergenceFailsTheMissionAndResetRecovers) {
