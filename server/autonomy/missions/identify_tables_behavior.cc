@@ -137,7 +137,7 @@ bool IdentifyTablesBehavior::PlanView(const IdentifyTickInput& input, const mapp
   const auto& g = costmap.geometry();
   const perception::GridMap map = ToGridMap(mapper);
   const Eigen::Vector2d to_robot = input.pose.head<2>() - cand.center;
-  const double first = std::atan2(to_robot.y(), to_robot.x());
+  const double first = preferred_bearing_ ? *preferred_bearing_ : std::atan2(to_robot.y(), to_robot.x());
   const int n = std::max(4, options_.bearings);
   for (int k = 0; k < n; ++k) {
     // 0, +1, -1, +2, -2, ... steps around the table from the robot's side.
@@ -158,6 +158,7 @@ bool IdentifyTablesBehavior::PlanView(const IdentifyTickInput& input, const mapp
     if (!path) continue;
     follower_.SetPath(std::move(*path), cand.center);
     goal_ = view;
+    view_bearing_ = bearing;
     best_remaining_ = 1e9;
     progress_time_ = input.time;
     ++plan_version_;
@@ -167,6 +168,10 @@ bool IdentifyTablesBehavior::PlanView(const IdentifyTickInput& input, const mapp
 }
 
 void IdentifyTablesBehavior::NextCandidate() {
+  if (pending_) Record(*pending_);  // the views taken so far, when no further view could be had
+  pending_.reset();
+  preferred_bearing_.reset();
+  views_done_ = 0;
   ++current_;
   attempts_ = 0;
   tried_bearings_.clear();
@@ -188,11 +193,32 @@ void IdentifyTablesBehavior::NextCandidate() {
   phase_ = Phase::kPlanning;
 }
 
-void IdentifyTablesBehavior::Analyse() {
+void IdentifyTablesBehavior::FinishScans() {
   const perception::TableCandidate& cand = candidates_[current_];
   const perception::MapCloud cloud = perception::StitchClouds(clouds_, options_.stitch);
-  const perception::TableAnalysis a = perception::AnalyzeTable(cloud, cand.center, options_.analysis);
-  if (!a.ok) return;  // no table top there: a false candidate
+  perception::TableAnalysis a = perception::AnalyzeTable(cloud, cand.center, options_.analysis);
+  ++views_done_;
+  if (!a.ok) {
+    pending_.reset();  // no table top there: a false candidate
+    NextCandidate();
+    return;
+  }
+  const bool look_again = !a.objects.empty() && views_done_ < options_.views_with_objects;
+  a.object_points.clear();
+  pending_ = std::move(a);
+  if (!look_again) {
+    NextCandidate();
+    return;
+  }
+  preferred_bearing_ = WrapAngle(view_bearing_ + options_.second_view_offset);
+  attempts_ = 0;
+  follower_.Clear();
+  goal_.reset();
+  ++plan_version_;
+  phase_ = Phase::kPlanning;
+}
+
+void IdentifyTablesBehavior::Record(const perception::TableAnalysis& a) {
   for (const TableReport& t : tables_) {
     if ((t.center - a.table.circle.center).norm() < options_.detector.nms_distance) return;  // seen already
   }
@@ -270,7 +296,6 @@ CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const 
       scan_index_ = 0;
       scan_requested_ = false;
       phase_time_ = input.time;
-      clouds_.clear();
       base_pan_ = PanTowards(input.pose, candidates_[current_].center);
       ++plan_version_;
     }
@@ -289,10 +314,7 @@ CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const 
         scan_requested_ = false;
         ++scan_index_;
         phase_time_ = input.time;
-        if (scan_index_ >= scans) {
-          Analyse();
-          NextCandidate();
-        }
+        if (scan_index_ >= scans) FinishScans();
       } else if (input.time - phase_time_ > options_.depth_timeout) {
         scan_requested_ = false;  // ask again
         phase_time_ = input.time;

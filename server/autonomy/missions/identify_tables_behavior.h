@@ -16,7 +16,9 @@
 //   analysing   stitch the scans with the pose they were taken at (the sim already applies
 //               the pan), refine the table circle from the top and side points, segment and
 //               classify the objects (perception/table_classifier). A candidate whose
-//               analysis finds no table top is dropped as a false Hough hit.
+//               analysis finds no table top is dropped as a false Hough hit. A table with
+//               objects is looked at again from second_view_offset further round (one view
+//               hides objects behind others); the scans of both views are analysed together.
 // It succeeds after every candidate was visited or expected_tables tables were found, and
 // fails when the map has no candidate at all or no table could be confirmed.
 #ifndef YOUBOT_SERVER_AUTONOMY_MISSIONS_IDENTIFY_TABLES_BEHAVIOR_H_
@@ -62,13 +64,16 @@ struct IdentifyTablesOptions {
   double stuck_timeout = 6.0;     // s without stuck_progress
   double stuck_progress = 0.15;   // m
   int max_attempts = 4;           // plans per candidate before it is skipped
+  int views_with_objects = 2;     // viewpoints of a table with objects (stitched together)
+  double second_view_offset = 2.0944;  // rad (120 deg) around the table from the first view
   double escape_radius = 0.35;    // m, the line check ignores blocked cells this close
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IdentifyTablesOptions, detector, analysis, stitch, theta_star,
                                                 follower, expected_tables, max_candidates, standoff, bearings,
                                                 casing_x, wide_view, detail_view, detail_pans, pan_tolerance,
                                                 pan_timeout, depth_timeout, settle_speed, stuck_timeout,
-                                                stuck_progress, max_attempts, escape_radius)
+                                                stuck_progress, max_attempts, views_with_objects,
+                                                second_view_offset, escape_radius)
 
 struct IdentifyTickInput {
   double time = 0.0;
@@ -101,7 +106,10 @@ class IdentifyTablesBehavior {
 
   void Detect(const mapping::Mapper& mapper);
   bool PlanView(const IdentifyTickInput& input, const mapping::Mapper& mapper);
-  void Analyse();
+  // Analyses the scans of the current candidate; with objects seen and a view left, plans
+  // the next view instead of recording the result.
+  void FinishScans();
+  void Record(const perception::TableAnalysis& analysis);
   void NextCandidate();
   void Finish(BehaviorState state, const std::string& error = {});
   void UpdateStatus();
@@ -116,6 +124,10 @@ class IdentifyTablesBehavior {
   size_t current_ = 0;
   int attempts_ = 0;
   std::vector<double> tried_bearings_;
+  std::optional<double> preferred_bearing_;  // where the next view should be, when set
+  double view_bearing_ = 0.0;                // bearing of the current view
+  int views_done_ = 0;
+  std::optional<perception::TableAnalysis> pending_;  // analysis of the views so far
   std::optional<Eigen::Vector2d> goal_;
   double progress_time_ = 0.0;
   double best_remaining_ = 1e9;
