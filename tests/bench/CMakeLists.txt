@@ -20,3 +20,8 @@ target_link_libraries(youbot_bench PRIVATE youbot_server_app youbot_load_gen)
 # Suite "dashboard" (dashboard_bench.cc): the in-process server with WebSocket viewers.
 target_sources(youbot_bench PRIVATE dashboard_bench.cc)
 target_link_libraries(youbot_bench PRIVATE youbot_server_app)
+
+# Suite "explore" (explore_bench.cc): Explore in the MuJoCo world on the default house and
+# generated houses, beside the nearest-frontier and report-strategy baselines.
+target_sources(youbot_bench PRIVATE explore_bench.cc)
+target_link_libraries(youbot_bench PRIVATE youbot_autonomy)

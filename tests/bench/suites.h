@@ -17,6 +17,7 @@ bool RunDashboard(const BenchOptions& options);  // dashboard_bench.cc: WebSocke
 bool RunApi(const BenchOptions& options);  // api_bench.cc: gRPC callers, StreamMap, RTF under load
 bool RunSlam(const BenchOptions& options);  // slam_bench.cc: CARMEN logs, facade ATE and tick cost
 bool RunTables(const BenchOptions& options);  // tables_bench.cc: IdentifyTables after exploring
+bool RunExplore(const BenchOptions& options);  // explore_bench.cc: Explore beside two baselines
 
 }  // namespace youbot::bench
 

@@ -1,0 +1,223 @@
+// Explore (GPS_ALWAYS) in the MuJoCo world: the autonomy's explore behaviour on the default
+// house and on generated houses, scored against the true occupancy raster. Every figure
+// sits beside two baselines run on the same houses in the same run: nearest-frontier goal
+// choice, and the source report's strategy (goal = the frontier cell nearest the lidar point
+// straight ahead; A* over a visibility graph of inflated wall corners).
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "server/autonomy/autonomy.h"
+#include "sim/scenario/generator.h"
+#include "sim/scenario/scenario.h"
+#include "sim/sim_robot_io.h"
+#include "sim/world/occupancy_truth.h"
+#include "sim/world/world.h"
+#include "tests/bench/bench_table.h"
+#include "tests/bench/suites.h"
+
+namespace youbot::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The generated houses (fixed seeds), as in tests/e2e/test_explore.py.
+const std::vector<uint32_t> kExploreSeeds = {1, 2, 3, 4, 5};
+
+struct Config {
+  const char* name;
+  const char* options;
+};
+
+// The stack as configured by default, then the two baselines.
+constexpr Config kConfigs[] = {
+    {"default", ""},
+    {"nearest_frontier", R"({"explore":{"strategy":"nearest_frontier"}})"},
+    {"report (lidar_ahead + visibility graph)",
+     R"({"explore":{"strategy":"lidar_ahead","planner":"visibility_graph"}})"},
+};
+
+struct House {
+  std::string name;
+  sim::Scenario scenario;
+};
+
+struct RunResult {
+  bool finished = false;       // the behaviour ended (succeeded or failed) within the limit
+  bool succeeded = false;
+  double time = 0.0;           // s of sim time at the end
+  double path_length = 0.0;    // m, by odometry
+  double coverage = 0.0;       // final, 0..1
+  double coverage_at[3] = {0, 0, 0};  // at 60, 120, 180 s
+  double contacts = 0.0;
+  double plan_p50 = 0.0, plan_p99 = 0.0;  // ms per global plan
+  double tick_p50 = 0.0, tick_p99 = 0.0;  // ms per Observe+Act
+  double wall = 0.0;           // s of wall time for the run
+};
+
+double Score(const autonomy::Autonomy& a, const sim::OccupancyTruth& truth, const sim::Scenario& s) {
+  const autonomy::MapView map = a.map();
+  sim::MapRaster raster;
+  raster.resolution = map.resolution;
+  raster.width = map.width;
+  raster.height = map.height;
+  raster.origin = map.origin;
+  raster.cells = map.cells.data();
+  raster.cell_count = map.cells.size();
+  raster.map_in_world = a.map_in_world().value_or(s.robot_start);
+  return sim::ScoreCoverage(truth, raster).coverage;
+}
+
+RunResult RunOne(const sim::Scenario& scenario, const sim::OccupancyTruth& truth, const char* options,
+                 double time_limit) {
+  RunResult r;
+  std::string error;
+  auto world = sim::World::Create(scenario, &error);
+  if (!world) {
+    std::fprintf(stderr, "explore bench: %s\n", error.c_str());
+    return r;
+  }
+  sim::SimRobotIO io(*world);
+  autonomy::Autonomy autonomy(autonomy::LocalizationMode::kGpsAlways, options);
+  std::vector<double> ticks;
+  const auto start = Clock::now();
+  bool started = false;
+  int checkpoint = 0;
+  while (world->time() < time_limit && !world->diverged()) {
+    const autonomy::SensorFrame& sensors = io.Tick();
+    autonomy.Observe(sensors);
+    if (!started) {
+      autonomy.StartExplore({});
+      started = true;
+    }
+    io.Command(autonomy.Act(sensors));
+    ticks.push_back(autonomy.last_tick_ms());
+    if (autonomy.status().state != autonomy::BehaviorState::kRunning) break;
+    io.StepControlPeriod();
+    while (checkpoint < 3 && world->time() >= 60.0 * (checkpoint + 1)) {
+      r.coverage_at[checkpoint++] = Score(autonomy, truth, scenario);
+    }
+  }
+  r.wall = std::chrono::duration<double>(Clock::now() - start).count();
+  const autonomy::BehaviorState state = autonomy.status().state;
+  r.finished = state == autonomy::BehaviorState::kSucceeded || state == autonomy::BehaviorState::kFailed;
+  r.succeeded = state == autonomy::BehaviorState::kSucceeded;
+  r.time = world->time();
+  r.path_length = autonomy.status().distance_travelled;
+  r.coverage = Score(autonomy, truth, scenario);
+  for (; checkpoint < 3; ++checkpoint) r.coverage_at[checkpoint] = r.coverage;
+  r.contacts = static_cast<double>(world->Truth().wall_contacts);
+  r.plan_p50 = Quantile(autonomy.planning_times_ms(), 0.5);
+  r.plan_p99 = Quantile(autonomy.planning_times_ms(), 0.99);
+  r.tick_p50 = Quantile(ticks, 0.5);
+  r.tick_p99 = Quantile(ticks, 0.99);
+  return r;
+}
+
+}  // namespace
+
+bool RunExplore(const BenchOptions& options) {
+  std::vector<House> houses;
+  const sim::ScenarioResult loaded = sim::LoadScenarioFile(options.default_house);
+  if (!loaded.scenario) {
+    std::fprintf(stderr, "explore bench: %s\n", loaded.error.c_str());
+    return false;
+  }
+  houses.push_back({"default house", *loaded.scenario});
+  const std::vector<uint32_t> seeds = options.quick ? std::vector<uint32_t>{} : kExploreSeeds;
+  for (uint32_t seed : seeds) {
+    houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+  }
+  for (House& h : houses) h.scenario.localization = sim::LocalizationMode::kGpsAlways;
+  const double time_limit = options.quick ? 120.0 : 480.0;
+
+  bool ok = true;
+  std::vector<std::array<RunResult, 3>> all;
+  for (const House& house : houses) {
+    const sim::OccupancyTruth truth = sim::ComputeOccupancyTruth(house.scenario);
+    RunResult runs[3];
+    for (int c = 0; c < 3; ++c) {
+      runs[c] = RunOne(house.scenario, truth, kConfigs[c].options, time_limit);
+      std::fprintf(stderr, "explore bench: %s, %s: %s at %.1f s, coverage %.4f, %.0f contacts (%.0f s wall)\n",
+                   house.name.c_str(), kConfigs[c].name,
+                   runs[c].succeeded ? "done" : (runs[c].finished ? "failed" : "time limit"), runs[c].time,
+                   runs[c].coverage, runs[c].contacts, runs[c].wall);
+      ok = ok && runs[c].time > 0.0;
+    }
+    BenchTable table("Explore, GPS_ALWAYS, " + house.name + " (limit " +
+                     std::to_string(static_cast<int>(time_limit)) + " s of sim time; reachable free area " +
+                     std::to_string(truth.reachable_free_area()).substr(0, 5) + " m^2)");
+    const auto add = [&](const std::string& figure, const std::string& unit, auto&& get) {
+      for (int b = 1; b < 3; ++b) {
+        table.Add(figure, get(runs[0]), unit, kConfigs[b].name, get(runs[b]));
+      }
+    };
+    add("sim time to finish exploring (limit if unfinished)", "s", [](const RunResult& r) { return r.time; });
+    add("finished (1 = no reachable frontier left)", "", [](const RunResult& r) { return r.succeeded ? 1.0 : 0.0; });
+    add("path length", "m", [](const RunResult& r) { return r.path_length; });
+    add("coverage of the reachable free area, final", "%", [](const RunResult& r) { return 100 * r.coverage; });
+    add("coverage at 60 s", "%", [](const RunResult& r) { return 100 * r.coverage_at[0]; });
+    add("coverage at 120 s", "%", [](const RunResult& r) { return 100 * r.coverage_at[1]; });
+    add("coverage at 180 s", "%", [](const RunResult& r) { return 100 * r.coverage_at[2]; });
+    add("wall/table contacts", "", [](const RunResult& r) { return r.contacts; });
+    add("planning time per replan p50", "ms", [](const RunResult& r) { return r.plan_p50; });
+    add("planning time per replan p99", "ms", [](const RunResult& r) { return r.plan_p99; });
+    add("autonomy compute per tick p50", "ms", [](const RunResult& r) { return r.tick_p50; });
+    add("autonomy compute per tick p99", "ms", [](const RunResult& r) { return r.tick_p99; });
+    table.Print();
+    all.push_back({runs[0], runs[1], runs[2]});
+  }
+  // Over every house: the worst case and the totals.
+  BenchTable summary("Explore, GPS_ALWAYS, all " + std::to_string(houses.size()) + " houses");
+  const auto over = [&](const std::string& figure, const std::string& unit, auto&& reduce) {
+    double v[3];
+    for (int c = 0; c < 3; ++c) {
+      std::vector<RunResult> column;
+      for (const auto& h : all) column.push_back(h[c]);
+      v[c] = reduce(column);
+    }
+    for (int b = 1; b < 3; ++b) summary.Add(figure, v[0], unit, kConfigs[b].name, v[b]);
+  };
+  over("houses finished", "", [](const std::vector<RunResult>& rs) {
+    double n = 0;
+    for (const auto& r : rs) n += r.succeeded;
+    return n;
+  });
+  over("worst final coverage", "%", [](const std::vector<RunResult>& rs) {
+    double v = 100;
+    for (const auto& r : rs) v = std::min(v, 100 * r.coverage);
+    return v;
+  });
+  over("houses with coverage >= 99% and no contact", "", [](const std::vector<RunResult>& rs) {
+    double n = 0;
+    for (const auto& r : rs) n += r.coverage >= 0.99 && r.contacts == 0;
+    return n;
+  });
+  over("wall/table contacts, total", "", [](const std::vector<RunResult>& rs) {
+    double n = 0;
+    for (const auto& r : rs) n += r.contacts;
+    return n;
+  });
+  over("sim time to finish, mean", "s", [](const std::vector<RunResult>& rs) {
+    double t = 0;
+    for (const auto& r : rs) t += r.time;
+    return rs.empty() ? 0.0 : t / static_cast<double>(rs.size());
+  });
+  over("sim time to finish, worst", "s", [](const std::vector<RunResult>& rs) {
+    double t = 0;
+    for (const auto& r : rs) t = std::max(t, r.time);
+    return t;
+  });
+  over("path length, mean", "m", [](const std::vector<RunResult>& rs) {
+    double d = 0;
+    for (const auto& r : rs) d += r.path_length;
+    return rs.empty() ? 0.0 : d / static_cast<double>(rs.size());
+  });
+  summary.Print();
+  return ok;
+}
+
+}  // namespace youbot::bench
