@@ -37,6 +37,7 @@ constexpr auto kStatusPeriod = std::chrono::milliseconds(250);
 constexpr auto kHttpTimeout = std::chrono::seconds(30);
 constexpr auto kPollPeriod = std::chrono::milliseconds(5);  // how often the Hub is looked at
 constexpr size_t kHistoryMissions = 20;
+constexpr int kSendBuffer = 256 * 1024;  // bytes; a full map frame is about 100 KB
 
 // The map as a viewer may get it: the full snapshot, and the changed tiles against the
 // version before (when the grid kept its shape). A viewer gets the tiles only when it
@@ -131,6 +132,10 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void Run(http::request<http::string_body> req) {
     req_ = std::move(req);
+    // A bounded kernel send buffer: a viewer that stops reading stalls (and is dropped)
+    // within seconds instead of after megabytes, and queued frames stay fresh.
+    beast::error_code ec;
+    beast::get_lowest_layer(ws_).socket().set_option(net::socket_base::send_buffer_size(kSendBuffer), ec);
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
     ws_.set_option(websocket::stream_base::decorator(
         [](websocket::response_type& res) { res.set(http::field::server, "youbot-server"); }));
