@@ -142,12 +142,12 @@ TEST_F(ServerTest, UnknownAndMissingIdsAreNotFoundAndInvalid) {
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 
-TEST_F(ServerTest, IdentifyAndTransferAreUnimplementedForNow) {
+TEST_F(ServerTest, IdentifyNeedsAMapFirstAndTransferIsUnimplementedForNow) {
   v1::Mission m;
   auto c1 = Ctx();
   grpc::Status st = mission_->IdentifyTables(c1.get(), {}, &m);
-  EXPECT_EQ(st.error_code(), grpc::StatusCode::UNIMPLEMENTED);
-  EXPECT_NE(st.error_message().find("IdentifyTables"), std::string::npos);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << st.error_message();
+  EXPECT_FALSE(st.error_message().empty());
   auto c2 = Ctx();
   EXPECT_EQ(mission_->TransferObjects(c2.get(), {}, &m).error_code(), grpc::StatusCode::UNIMPLEMENTED);
 }
