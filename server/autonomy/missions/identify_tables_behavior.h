@@ -16,9 +16,11 @@
 //   analysing   stitch the scans with the pose they were taken at (the sim already applies
 //               the pan), refine the table circle from the top and side points, segment and
 //               classify the objects (perception/table_classifier). A candidate whose
-//               analysis finds no table top is dropped as a false Hough hit. A table with
-//               objects is looked at again from second_view_offset further round (one view
-//               hides objects behind others); the scans of both views are analysed together.
+//               analysis finds no table top is dropped as a false Hough hit. With
+//               views_with_objects > 1 a table with objects is looked at again from
+//               second_view_offset further round and the scans of all views are analysed
+//               together (off by default: the views' pose estimates disagree by enough to
+//               fit some objects twice, which reads as touching objects).
 // It succeeds after every candidate was visited or expected_tables tables were found, and
 // fails when the map has no candidate at all or no table could be confirmed.
 #ifndef YOUBOT_SERVER_AUTONOMY_MISSIONS_IDENTIFY_TABLES_BEHAVIOR_H_
@@ -64,7 +66,7 @@ struct IdentifyTablesOptions {
   double stuck_timeout = 6.0;     // s without stuck_progress
   double stuck_progress = 0.15;   // m
   int max_attempts = 4;           // plans per candidate before it is skipped
-  int views_with_objects = 2;     // viewpoints of a table with objects (stitched together)
+  int views_with_objects = 1;     // viewpoints of a table with objects (stitched together)
   double second_view_offset = 2.0944;  // rad (120 deg) around the table from the first view
   double escape_radius = 0.35;    // m, the line check ignores blocked cells this close
 };
