@@ -100,7 +100,8 @@ void Autonomy::Observe(const SensorFrame& sensors) {
   s.mapper.ClearFootprint(pose);
   if (sensors.scan) {
     s.mapper.Insert(*sensors.scan, pose);
-    s.safety.AddScan(*sensors.scan, pose, sensors.time);
+    // The safety layer remembers points in the odometry frame, which never jumps.
+    s.safety.AddScan(*sensors.scan, s.localizer.odometry().pose(), sensors.time);
     s.lidar_ahead = StraightAhead(*sensors.scan, pose);
   }
   s.observe_ms = MillisecondsSince(start);
@@ -128,7 +129,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     input.dt = dt;
     command.base = s.explore->Tick(input, s.mapper, s.safety, s.localizer.odometry().distance_travelled());
     s.status = s.explore->status();
-    command.base = s.safety.Limit(command.base, estimate.pose);
+    command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());
   }
   if (s.identify && s.identify->status().state == BehaviorState::kRunning) {
     missions::IdentifyTickInput input;
@@ -141,7 +142,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     command = s.identify->Tick(input, s.mapper);
     s.status = s.identify->status();
     if (s.status.state == BehaviorState::kSucceeded) s.tables = s.identify->tables();
-    command.base = s.safety.Limit(command.base, estimate.pose);
+    command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());
     if (s.identify->plan_version() != s.seen_plan_version) {
       s.seen_plan_version = s.identify->plan_version();
       ++s.plan_epoch;

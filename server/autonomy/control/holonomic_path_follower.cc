@@ -23,7 +23,9 @@ void HolonomicPathFollower::SetPath(std::vector<Eigen::Vector2d> path, std::opti
   look_at_ = look_at;
   cumulative_.assign(path_.size(), 0.0);
   for (size_t i = 1; i < path_.size(); ++i) cumulative_[i] = cumulative_[i - 1] + (path_[i] - path_[i - 1]).norm();
+  const int axis = state_.travel_axis;  // a new path keeps the axis the base travels along
   state_ = FollowerState{};
+  state_.travel_axis = axis;
   progress_ = 0.0;
 }
 
@@ -67,6 +69,53 @@ Eigen::Vector2d HolonomicPathFollower::PointAhead(double distance) const {
     }
   }
   return path_.back();
+}
+
+double HolonomicPathFollower::YawRate(double desired_yaw, double yaw, double clearance) const {
+  const auto& l = options_.limits;
+  const double yaw_error = WrapAngle(desired_yaw - yaw);
+  double max_yaw_rate = l.max_yaw_rate;
+  if (clearance < options_.turn_clearance) {
+    const double t = std::clamp((clearance - options_.stop_clearance) /
+                                    std::max(1e-6, options_.turn_clearance - options_.stop_clearance),
+                                0.0, 1.0);
+    max_yaw_rate = std::min(max_yaw_rate, options_.min_turn_rate + t * (l.max_yaw_rate - options_.min_turn_rate));
+  }
+  const double rate = std::abs(yaw_error) < options_.yaw_tolerance ? 0.0 : options_.yaw_gain * yaw_error;
+  return std::clamp(rate, -max_yaw_rate, max_yaw_rate);
+}
+
+BaseVelocity HolonomicPathFollower::Turn(const Eigen::Vector3d& pose, double yaw, const BaseVelocity& previous,
+                                         double clearance, double dt) const {
+  return LimitVelocity({0.0, 0.0, YawRate(yaw, pose.z(), clearance)}, previous, dt, options_.limits);
+}
+
+double HolonomicPathFollower::TravelHeading(double travel, double yaw) {
+  int best_axis = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (int axis : {0, 1, -1}) {
+    if (axis != 0 && !options_.sideways) continue;
+    // Travelling along the base's +y (left) axis means facing travel - pi/2.
+    const double heading = travel - axis * std::numbers::pi / 2;
+    double score = std::abs(WrapAngle(heading - yaw));
+    if (axis != 0) score += options_.sideways_penalty;
+    if (axis != state_.travel_axis) score += options_.heading_hysteresis;
+    if (score < best) {
+      best = score;
+      best_axis = axis;
+    }
+  }
+  state_.travel_axis = best_axis;
+  return travel - best_axis * std::numbers::pi / 2;
+}
+
+double HolonomicPathFollower::LookHeading(const Eigen::Vector2d& position, double yaw) const {
+  if (!look_at_ || (*look_at_ - position).norm() <= 0.2) return yaw;
+  const double bearing = std::atan2(look_at_->y() - position.y(), look_at_->x() - position.x());
+  const double error = WrapAngle(bearing - yaw);
+  if (std::abs(error) <= options_.look_tolerance) return yaw;
+  // Turn just far enough to bring look_at inside the tolerance (a little beyond it).
+  return yaw + error - std::copysign(0.8 * options_.look_tolerance, error);
 }
 
 double HolonomicPathFollower::CornerSpeedLimit() const {
@@ -113,27 +162,30 @@ BaseVelocity HolonomicPathFollower::Compute(const Eigen::Vector3d& pose, const B
       }
     }
     const Eigen::Vector2d to_carrot = state_.carrot - position;
-    double speed = l.max_speed;
-    speed = std::min(speed, std::sqrt(2.0 * options_.deceleration * std::max(0.0, state_.remaining - 0.5 * options_.goal_tolerance)));
-    speed = std::min(speed, CornerSpeedLimit());
+    const double end = std::max(0.0, options_.end_speed);
+    state_.stop_speed = std::sqrt(end * end + 2.0 * options_.deceleration *
+                                                  std::max(0.0, state_.remaining - 0.5 * options_.goal_tolerance));
+    // Near the end, a proportional approach so the base does not overshoot.
+    if ((state_.carrot - path_.back()).norm() < 1e-6) {
+      state_.stop_speed = std::min(state_.stop_speed, end + 1.5 * to_carrot.norm() + 0.05);
+    }
+    state_.corner_speed = CornerSpeedLimit();
+    state_.clearance_speed = l.max_speed;
     if (clearance < options_.slow_clearance) {
       const double t = std::clamp((clearance - options_.stop_clearance) / (options_.slow_clearance - options_.stop_clearance), 0.0, 1.0);
-      speed = std::min(speed, options_.min_clearance_speed + t * (l.max_speed - options_.min_clearance_speed));
+      state_.clearance_speed = options_.min_clearance_speed + t * (l.max_speed - options_.min_clearance_speed);
     }
-    // Near the end, a proportional approach so the base does not overshoot.
-    if ((state_.carrot - path_.back()).norm() < 1e-6) speed = std::min(speed, 1.5 * to_carrot.norm() + 0.05);
+    const double speed = std::min({l.max_speed, state_.stop_speed, state_.corner_speed, state_.clearance_speed});
     if (to_carrot.norm() > 1e-6) world_velocity = to_carrot.normalized() * speed;
     if (state_.remaining > options_.face_travel_distance && to_carrot.norm() > 1e-6) {
-      desired_yaw = std::atan2(to_carrot.y(), to_carrot.x());
-    } else if (look_at_ && (*look_at_ - position).norm() > 0.2) {
-      desired_yaw = std::atan2(look_at_->y() - position.y(), look_at_->x() - position.x());
+      desired_yaw = TravelHeading(std::atan2(to_carrot.y(), to_carrot.x()), yaw);
+    } else {
+      desired_yaw = LookHeading(position, yaw);
     }
-  } else if (look_at_ && (*look_at_ - position).norm() > 0.2) {
-    desired_yaw = std::atan2(look_at_->y() - position.y(), look_at_->x() - position.x());
+  } else {
+    desired_yaw = LookHeading(position, yaw);
   }
-  const double yaw_error = WrapAngle(desired_yaw - yaw);
-  desired.yaw_rate = std::abs(yaw_error) < options_.yaw_tolerance ? 0.0 : options_.yaw_gain * yaw_error;
-  desired.yaw_rate = std::clamp(desired.yaw_rate, -l.max_yaw_rate, l.max_yaw_rate);
+  desired.yaw_rate = YawRate(desired_yaw, yaw, clearance);
   const double mid_yaw = yaw + 0.5 * desired.yaw_rate * dt;
   const double c = std::cos(mid_yaw);
   const double s = std::sin(mid_yaw);

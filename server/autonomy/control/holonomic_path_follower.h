@@ -2,10 +2,13 @@
 // polyline path.
 //
 // The base translates toward a carrot `lookahead` metres ahead of its projection on the
-// path, in any direction (it drives sideways when that is the way), and turns on its own:
-// to face the direction of travel while much path is left (the lidar looks ahead), to
-// face `look_at` near the end, else not at all. The speed is the least of: max_speed,
-// the speed that can stop at the goal (sqrt(2 a d)), the speed that can slow to a
+// path, in any direction, and turns on its own. While much path is left it puts one of
+// its axes along the direction of travel: forward, or sideways when that needs less
+// turning (the mecanum base is fastest along its axes, and the 240 deg lidar still sees
+// the way at +-90 deg; it never drives backwards into its blind sector). Near the end it
+// turns until `look_at` is within look_tolerance of straight ahead. Turning slows
+// down near obstacles (turn_clearance), where a swinging corner could touch them. The speed is the least of: max_speed,
+// the speed that can slow to end_speed at the goal (sqrt(v_end^2 + 2 a d)), the speed that can slow to a
 // corner's limit before each vertex within turn_slowdown_distance (the limit falls
 // linearly from max_speed at 0 rad to min_turn_speed at pi/2 and beyond), and a speed
 // that falls with clearance to obstacles. Acceleration and wheel-speed limits apply last.
@@ -33,17 +36,26 @@ struct PathFollowerOptions {
   double turn_slowdown_distance = 1.5;    // m
   double min_turn_speed = 0.25;           // m/s, at a right-angle corner
   double slow_clearance = 0.55;           // m, slower below this distance to obstacles
-  double stop_clearance = 0.22;           // m, the slowest speed at this clearance
-  double min_clearance_speed = 0.15;      // m/s
-  double goal_tolerance = 0.08;           // m
+  double stop_clearance = 0.30;           // m, the slowest speed at this clearance
+  double min_clearance_speed = 0.2;       // m/s
+  double goal_tolerance = 0.08;           // m, the goal is reached this close
+  double end_speed = 0.0;                 // m/s at the goal (> 0: pass through it, a waypoint)
   double face_travel_distance = 0.6;      // m of path left below which the base stops facing travel
   double yaw_gain = 2.5;                  // 1/s
   double yaw_tolerance = 0.05;            // rad
+  bool sideways = true;                   // may travel along the base's y axis
+  double sideways_penalty = 0.25;         // rad, forward travel is preferred by this much
+  double heading_hysteresis = 0.35;       // rad, the current choice of axis is kept by this much
+  double look_tolerance = 1.1;            // rad, look_at may be this far off straight ahead
+  double turn_clearance = 0.45;           // m, below this clearance the yaw rate falls
+  double min_turn_rate = 0.4;             // rad/s, at stop_clearance
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PathFollowerOptions, limits, deceleration, lookahead_min,
                                                 lookahead_max, lookahead_time, turn_slowdown_distance,
                                                 min_turn_speed, slow_clearance, stop_clearance, min_clearance_speed,
-                                                goal_tolerance, face_travel_distance, yaw_gain, yaw_tolerance)
+                                                goal_tolerance, end_speed, face_travel_distance, yaw_gain, yaw_tolerance, sideways,
+                                                sideways_penalty, heading_hysteresis, look_tolerance, turn_clearance,
+                                                min_turn_rate)
 
 struct FollowerState {
   bool goal_reached = false;
@@ -52,6 +64,12 @@ struct FollowerState {
   Eigen::Vector2d carrot = Eigen::Vector2d::Zero();
   double remaining = 0.0;         // m of path left
   double cross_track = 0.0;       // m from the path
+  // The speed limits of the last Compute (m/s): to stop at the goal, for the corners
+  // ahead, for the clearance to obstacles.
+  double stop_speed = 0.0;
+  double corner_speed = 0.0;
+  double clearance_speed = 0.0;
+  int travel_axis = 0;            // the base axis along the travel: 0 forward, +1 left side first, -1 right
 };
 
 class HolonomicPathFollower {
@@ -67,6 +85,10 @@ class HolonomicPathFollower {
   // The command for this tick. `pose` in the map frame, `previous` the last command sent,
   // `clearance` the distance from the base centre to the nearest obstacle (m).
   BaseVelocity Compute(const Eigen::Vector3d& pose, const BaseVelocity& previous, double clearance, double dt);
+  // Turning in place toward `yaw` (translation braked to zero), with the same yaw-rate
+  // limits as Compute (slower near obstacles).
+  BaseVelocity Turn(const Eigen::Vector3d& pose, double yaw, const BaseVelocity& previous, double clearance,
+                    double dt) const;
   // A test of the straight line between two points (map frame); when set, the carrot
   // is pulled back along the path until the line to it passes, so the base does not
   // cut corners into obstacles.
@@ -80,6 +102,12 @@ class HolonomicPathFollower {
   void UpdateProgress(const Eigen::Vector2d& position);
   Eigen::Vector2d PointAhead(double distance) const;
   double CornerSpeedLimit() const;
+  // The yaw rate toward `desired_yaw`, limited (more so near obstacles).
+  double YawRate(double desired_yaw, double yaw, double clearance) const;
+  // The heading that puts a base axis along `travel` (and remembers the axis).
+  double TravelHeading(double travel, double yaw);
+  // The heading that brings look_at within look_tolerance of straight ahead.
+  double LookHeading(const Eigen::Vector2d& position, double yaw) const;
 
   PathFollowerOptions options_;
   std::vector<Eigen::Vector2d> path_;

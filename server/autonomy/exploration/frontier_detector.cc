@@ -12,14 +12,29 @@ bool IsFrontierCell(const mapping::LogOddsGrid& grid, int index) {
 }
 
 std::vector<Frontier> FindFrontiers(const mapping::LogOddsGrid& grid, const FrontierOptions& options) {
-  const auto& g = grid.geometry();
-  std::vector<uint8_t> mark(g.size(), 0);  // 1 frontier, 2 clustered
-  for (int i = 0; i < g.size(); ++i) {
-    if (IsFrontierCell(grid, i)) mark[i] = 1;
-  }
   std::vector<Frontier> frontiers;
+  const auto& g = grid.geometry();
+  // Frontier cells touch a known cell, so they lie in the known box grown by one.
+  const mapping::CellBox box = grid.known_box().Grown(1).Clipped(g.width, g.height);
+  if (box.empty()) return frontiers;
+  const int bw = box.width();
+  const int bh = box.height();
+  std::vector<uint8_t> mark(static_cast<size_t>(bw) * bh, 0);  // 1 frontier, 2 clustered
+  const uint8_t* state = grid.states().data();
+  constexpr uint8_t kUnknown = static_cast<uint8_t>(mapping::CellState::kUnknown);
+  constexpr uint8_t kFree = static_cast<uint8_t>(mapping::CellState::kFree);
+  for (int y = box.min.y(); y <= box.max.y(); ++y) {
+    for (int x = box.min.x(); x <= box.max.x(); ++x) {
+      const int i = g.Index(x, y);
+      if (state[i] != kUnknown) continue;
+      const bool frontier = (x > 0 && state[i - 1] == kFree) || (x + 1 < g.width && state[i + 1] == kFree) ||
+                            (y > 0 && state[i - g.width] == kFree) ||
+                            (y + 1 < g.height && state[i + g.width] == kFree);
+      if (frontier) mark[(y - box.min.y()) * bw + (x - box.min.x())] = 1;
+    }
+  }
   std::vector<int> stack;
-  for (int seed = 0; seed < g.size(); ++seed) {
+  for (int seed = 0; seed < bw * bh; ++seed) {
     if (mark[seed] != 1) continue;
     Frontier frontier;
     stack.assign(1, seed);
@@ -27,15 +42,15 @@ std::vector<Frontier> FindFrontiers(const mapping::LogOddsGrid& grid, const Fron
     while (!stack.empty()) {
       const int c = stack.back();
       stack.pop_back();
-      frontier.cells.push_back(c);
-      const int x = c % g.width;
-      const int y = c / g.width;
+      const int lx = c % bw;
+      const int ly = c / bw;
+      frontier.cells.push_back(g.Index(lx + box.min.x(), ly + box.min.y()));
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = x + dx;
-          const int ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-          const int n = ny * g.width + nx;
+          const int nx = lx + dx;
+          const int ny = ly + dy;
+          if (nx < 0 || ny < 0 || nx >= bw || ny >= bh) continue;
+          const int n = ny * bw + nx;
           if (mark[n] == 1) {
             mark[n] = 2;
             stack.push_back(n);

@@ -61,23 +61,22 @@ std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOdd
       }
     }
   }
-  // Summed-area table of unknown cells, (width + 1) x (height + 1).
-  const int w1 = g.width + 1;
-  integral_.assign(static_cast<size_t>(w1) * (g.height + 1), 0);
-  for (int y = 0; y < g.height; ++y) {
-    int row = 0;
-    for (int x = 0; x < g.width; ++x) {
-      row += grid.IsUnknown(g.Index(x, y)) ? 1 : 0;
-      integral_[(y + 1) * w1 + x + 1] = integral_[y * w1 + x + 1] + row;
-    }
-  }
+  // The unknown cells in the square around a centroid, counted directly (a few thousand
+  // reads per cluster, cheaper than a table over the whole grid).
   const int gain_cells = static_cast<int>(std::ceil(options_.gain_radius / g.resolution));
+  const uint8_t* state = grid.states().data();
+  constexpr uint8_t kUnknown = static_cast<uint8_t>(mapping::CellState::kUnknown);
   auto unknown_in = [&](const Eigen::Vector2i& c) {
     const int x0 = std::clamp(c.x() - gain_cells, 0, g.width);
     const int x1 = std::clamp(c.x() + gain_cells + 1, 0, g.width);
     const int y0 = std::clamp(c.y() - gain_cells, 0, g.height);
     const int y1 = std::clamp(c.y() + gain_cells + 1, 0, g.height);
-    return integral_[y1 * w1 + x1] - integral_[y0 * w1 + x1] - integral_[y1 * w1 + x0] + integral_[y0 * w1 + x0];
+    int count = 0;
+    for (int y = y0; y < y1; ++y) {
+      const uint8_t* row = state + static_cast<size_t>(y) * g.width;
+      for (int x = x0; x < x1; ++x) count += row[x] == kUnknown;
+    }
+    return count;
   };
   auto blacklisted = [&](const Eigen::Vector2d& p) {
     return std::any_of(blacklist.begin(), blacklist.end(),

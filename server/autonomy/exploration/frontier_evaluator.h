@@ -6,7 +6,7 @@
 // near it (its viewpoints); the one with the shortest path is the cluster's goal. A
 // cluster with no reachable viewpoint outside the blacklist is not a candidate. The
 // expected information gain of a cluster is the unknown area within `gain_radius` of
-// its centroid (a summed-area table makes it O(1) per cluster).
+// its centroid.
 #ifndef YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_
 #define YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_
 
@@ -67,7 +67,6 @@ class FrontierEvaluator {
   std::vector<uint16_t> depth_;
   std::vector<uint32_t> stamp_;
   uint32_t current_ = 0;
-  std::vector<int> integral_;
 };
 
 }  // namespace youbot::autonomy::exploration

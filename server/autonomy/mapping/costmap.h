@@ -5,13 +5,14 @@
 // a cost:
 //   254 kLethal      the cell is occupied
 //   255 kUnknown     the cell was never observed
-//   253 kInscribed   the robot centre here puts the footprint into an obstacle
+//   253 kInscribed   within lethal_radius: the footprint could touch an obstacle
 //   1..252           252 * exp(-cost_scaling_factor * (d - lethal_radius)), d < inflation_radius
 //   0   kFree
-// lethal_radius is the base's inscribed radius (0.18 m half-width) plus a margin: the
-// holonomic base keeps its long side along narrow passages, so it needs no more. Between
-// lethal_radius and circumscribed_radius the base may not turn freely (kCircumscribed
-// and above marks it).
+// lethal_radius is the base's circumscribed radius (half-diagonal 0.337 m) less a little:
+// wherever the planner may put the robot centre, the base can turn on the spot (a wall
+// cell's centre lies up to 0.035 m from the wall surface, and the path follower turns
+// slowly near obstacles, the safety layer not at all into them). Doors of 0.9 m and more
+// stay open. circumscribed_cost() is the cost at circumscribed_radius, for reporting.
 //
 // Update() works on the changed region only. A new obstacle cell stamps its distance
 // disc (radius inflation_radius) into the distance field, a min per cell; a removed one
@@ -33,9 +34,9 @@
 namespace youbot::autonomy::mapping {
 
 struct CostmapOptions {
-  double lethal_radius = 0.25;         // m, robot centre to obstacle cell centre
-  double circumscribed_radius = 0.36;  // m, turning in place is safe beyond this
-  double inflation_radius = 0.8;       // m, costs fall to 0 here
+  double lethal_radius = 0.34;         // m, robot centre to obstacle cell centre
+  double circumscribed_radius = 0.37;  // m, turning in place is safe beyond this
+  double inflation_radius = 0.9;       // m, costs fall to 0 here
   double cost_scaling_factor = 4.5;    // 1/m
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CostmapOptions, lethal_radius, circumscribed_radius,

@@ -62,6 +62,7 @@ bool LogOddsGrid::EnsureContains(const Eigen::Vector2d& min, const Eigen::Vector
     std::copy_n(log_odds_.begin() + src, geometry_.width, log_odds.begin() + dst);
     std::copy_n(state_.begin() + src, geometry_.width, state.begin() + dst);
   }
+  if (!known_box_.empty()) known_box_ = {known_box_.min - new_lo, known_box_.max - new_lo};
   geometry_ = grown;
   log_odds_ = std::move(log_odds);
   state_ = std::move(state);
@@ -82,6 +83,7 @@ void LogOddsGrid::Update(int index, float delta) {
   state_[index] = after;
   const Eigen::Vector2i cell = geometry_.CellOf(index);
   state_changes_.Extend(cell);
+  if (before == static_cast<uint8_t>(CellState::kUnknown)) known_box_.Extend(cell);
   constexpr uint8_t kOccupied = static_cast<uint8_t>(CellState::kOccupied);
   if ((before == kOccupied) != (after == kOccupied)) {
     (after == kOccupied ? obstacle_changes_.added : obstacle_changes_.removed).push_back(index);

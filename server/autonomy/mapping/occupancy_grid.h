@@ -79,6 +79,8 @@ class LogOddsGrid {
   CellBox TakeStateChanges();
   // The number of free cells.
   int free_cells() const { return free_cells_; }
+  // The box of every cell observed so far (empty before the first update).
+  const CellBox& known_box() const { return known_box_; }
   // Bumped on every state change and on growth.
   uint64_t version() const { return version_; }
   // Bumped on growth only.
@@ -93,6 +95,7 @@ class LogOddsGrid {
   std::vector<uint8_t> state_;
   ObstacleChanges obstacle_changes_;
   CellBox state_changes_;
+  CellBox known_box_;
   int free_cells_ = 0;
   uint64_t version_ = 0;
   uint64_t geometry_version_ = 0;

@@ -4,12 +4,26 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "server/autonomy/planning/grid_search.h"
 #include "server/autonomy/planning/path_checker.h"
 
 namespace youbot::autonomy::missions {
 namespace {
+
+control::PathFollowerOptions WaypointFollower(const ExploreBehaviorOptions& options) {
+  control::PathFollowerOptions follower = options.follower;
+  follower.end_speed = options.waypoint_speed;
+  follower.goal_tolerance = options.waypoint_tolerance;
+  return follower;
+}
+
+double Wrap(double a) {
+  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
+  if (a < 0) a += 2.0 * std::numbers::pi;
+  return a - std::numbers::pi;
+}
 
 std::unique_ptr<planning::GlobalPlanner> MakePlanner(const ExploreBehaviorOptions& options) {
   if (options.planner == "visibility_graph") {
@@ -27,7 +41,7 @@ ExploreBehavior::ExploreBehavior(const ExploreBehaviorOptions& options, const Ex
       strategy_(exploration::MakeExplorationStrategy(options.strategy, options.information_gain)),
       planner_(MakePlanner(options)),
       evaluator_(options.evaluator),
-      follower_(options.follower),
+      follower_(WaypointFollower(options)),
       start_distance_(start_distance),
       retries_left_(options.blacklist_retries) {
   if (!strategy_) strategy_ = exploration::MakeExplorationStrategy("", options.information_gain);
@@ -35,6 +49,7 @@ ExploreBehavior::ExploreBehavior(const ExploreBehaviorOptions& options, const Ex
   status_.phase = "selecting";
   status_.started = start_time;
   progress_time_ = start_time;
+  motion_time_ = start_time;
 }
 
 void ExploreBehavior::BindLineCheck(const mapping::Mapper& mapper) {
@@ -82,19 +97,13 @@ void ExploreBehavior::RefreshCandidates(const ExploreTickInput& input, const map
   ++plan_version_;
 }
 
-bool ExploreBehavior::PlanTo(const Eigen::Vector2d& goal, const Eigen::Vector2d& look_at,
-                             const ExploreTickInput& input, const mapping::Mapper& mapper) {
+bool ExploreBehavior::SelectAndPlan(const ExploreTickInput& input, const mapping::Mapper& mapper) {
   const auto start = std::chrono::steady_clock::now();
-  auto path = planner_->Plan(mapper.costmap(), input.pose.head<2>(), goal);
-  planning_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  ++replans_;
-  if (!path) return false;
-  follower_.SetPath(std::move(*path), look_at);
-  ++plan_version_;
-  return true;
-}
-
-bool ExploreBehavior::SelectAndPlan(const ExploreTickInput& input, const mapping::Mapper& mapper, bool keep_current) {
+  auto record = [&] {
+    planning_ms_.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ++replans_;
+  };
   last_reselect_ = input.time;
   RefreshCandidates(input, mapper);
   if (candidates_.empty() && !blacklist_.empty() && retries_left_ > 0 &&
@@ -106,6 +115,7 @@ bool ExploreBehavior::SelectAndPlan(const ExploreTickInput& input, const mapping
     RefreshCandidates(input, mapper);
   }
   if (candidates_.empty()) {
+    record();
     Finish(BehaviorState::kSucceeded);
     return false;
   }
@@ -117,29 +127,139 @@ bool ExploreBehavior::SelectAndPlan(const ExploreTickInput& input, const mapping
   context.current_goal = goal_;
   context.lidar_ahead = input.lidar_ahead;
   context.geometry = &mapper.grid().geometry();
-  for (int attempt = 0; attempt < 3 && !candidates_.empty(); ++attempt) {
+  const Eigen::Vector2d position = input.pose.head<2>();
+  for (int attempt = 0; attempt < 3 && !candidates_.empty();) {
     const auto selection = strategy_->Select(context);
     if (!selection) break;
-    if (keep_current && goal_ && follower_.has_path() &&
-        (selection->goal - *goal_).norm() < options_.information_gain.hysteresis_radius) {
-      return true;
-    }
-    if (PlanTo(selection->goal, selection->look_at, input, mapper)) {
+    if ((selection->goal - position).norm() < options_.min_goal_distance) {
+      // Already there: look at the target, or, when it is in view, count the place as
+      // visited and choose again (the cluster's next viewpoint lies farther away).
       goal_ = selection->goal;
       look_at_ = selection->look_at;
-      best_remaining_ = std::numeric_limits<double>::infinity();
-      progress_time_ = input.time;
+      if (NeedsLook(input.pose)) {
+        target_cells_ = frontiers_[candidates_[selection->candidate].frontier].cells;
+        target_geometry_version_ = mapper.grid().geometry_version();
+        follower_.Clear();
+        StartLook(input.time);
+        ++plan_version_;
+        record();
+        return true;
+      }
+      visited_.push_back({position, options_.visited_radius});
+      goal_.reset();
+      candidates_.erase(candidates_.begin() + selection->candidate);
+      continue;
+    }
+    ++attempt;
+    auto path = planner_->PlanInField(evaluator_.field(), mapper.costmap(), position, selection->goal);
+    if (path) {
+      const bool same_goal =
+          goal_ && (selection->goal - *goal_).norm() < options_.information_gain.hysteresis_radius;
+      goal_ = selection->goal;
+      look_at_ = selection->look_at;
+      follower_.SetPath(std::move(*path), look_at_);
+      target_cells_ = frontiers_[candidates_[selection->candidate].frontier].cells;
+      target_geometry_version_ = mapper.grid().geometry_version();
+      if (!same_goal) {
+        best_remaining_ = std::numeric_limits<double>::infinity();
+        progress_time_ = input.time;
+      }
       phase_ = Phase::kNavigating;
+      ++plan_version_;
+      record();
       return true;
     }
     Blacklist(selection->goal, options_.blacklist_radius);
     blacklist_map_version_ = mapper.grid().version();
     candidates_.erase(candidates_.begin() + selection->candidate);
   }
+  record();
   follower_.Clear();
   goal_.reset();
   phase_ = Phase::kSelecting;
   return false;
+}
+
+bool ExploreBehavior::NeedsLook(const Eigen::Vector3d& pose) const {
+  const Eigen::Vector2d to = look_at_ - pose.head<2>();
+  if (to.norm() < 0.2) return false;
+  return std::abs(Wrap(std::atan2(to.y(), to.x()) - pose.z())) > options_.follower.look_tolerance;
+}
+
+void ExploreBehavior::StartLook(double time) {
+  phase_ = Phase::kLooking;
+  look_until_ = time + options_.look_timeout;
+}
+
+bool ExploreBehavior::TargetSeen(const mapping::Mapper& mapper) const {
+  if (target_cells_.empty()) return false;
+  int still = 0;
+  for (int c : target_cells_) still += exploration::IsFrontierCell(mapper.grid(), c) ? 1 : 0;
+  return still < options_.target_seen_fraction * static_cast<double>(target_cells_.size());
+}
+
+const char* ExploreBehavior::ReselectReason(const ExploreTickInput& input, const mapping::Mapper& mapper) const {
+  if (phase_ == Phase::kLooking) {
+    // Done looking: the target is in view, was seen, or the time is up.
+    if (input.time >= look_until_ || !NeedsLook(input.pose) ||
+        mapper.grid().geometry_version() != target_geometry_version_ || TargetSeen(mapper)) {
+      return "looked";
+    }
+    return nullptr;
+  }
+  if (phase_ != Phase::kNavigating || !goal_ || !follower_.has_path()) return "no goal";
+  const auto& costmap = mapper.costmap();
+  const auto& g = costmap.geometry();
+  // Cell indices (the target's, the path check's) are void once the grid grew.
+  if (mapper.grid().geometry_version() != target_geometry_version_) return "map grew";
+  const Eigen::Vector2i goal_cell = g.CellAt(*goal_);
+  if (!g.Contains(goal_cell) || !costmap.IsTraversable(g.Index(goal_cell))) return "goal blocked";
+  if (!planning::PathIsClear(costmap, follower_.path(), follower_.state().segment, input.pose.head<2>(),
+                             options_.escape_radius)) {
+    return "path blocked";
+  }
+  if (input.time - last_reselect_ < options_.min_reselect_interval) return nullptr;
+  if (TargetSeen(mapper)) return "target seen";
+  if (input.time - last_reselect_ >= options_.reselect_period) return "period";
+  return nullptr;
+}
+
+bool ExploreBehavior::StartRecovery(const ExploreTickInput& input, const mapping::Mapper& mapper,
+                                    const control::SafetyLayer& safety) {
+  bool give_up = false;
+  if (goal_) {
+    if (failed_goal_ && (*goal_ - *failed_goal_).norm() < options_.blacklist_radius) {
+      ++failed_count_;
+    } else {
+      failed_goal_ = goal_;
+      failed_count_ = 1;
+    }
+    if (failed_count_ >= options_.max_failures) {
+      Blacklist(*goal_, options_.blacklist_radius);
+      blacklist_map_version_ = mapper.grid().version();
+      give_up = true;
+    }
+  }
+  // Back away from the nearest point, or against the last motion.
+  Eigen::Vector2d away(-input.previous.forward, -input.previous.lateral);
+  double nearest = std::numeric_limits<double>::infinity();
+  const auto& so = safety.options();
+  for (const auto& p : safety.PointsInBase()) {
+    const double d = control::SafetyLayer::DistanceToFootprint(p, so.half_length, so.half_width);
+    if (d >= 0.0 && d < nearest) {
+      nearest = d;
+      away = -p;
+    }
+  }
+  recovery_direction_ = away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d(-1.0, 0.0);
+  recovery_until_ = input.time + options_.backoff_time;
+  phase_ = Phase::kRecovering;
+  ++recoveries_;
+  follower_.Clear();
+  goal_.reset();
+  target_cells_.clear();
+  ++plan_version_;
+  return give_up;
 }
 
 void ExploreBehavior::UpdateStatus(const mapping::Mapper& mapper, double distance_travelled, double time) {
@@ -156,6 +276,7 @@ void ExploreBehavior::UpdateStatus(const mapping::Mapper& mapper, double distanc
     switch (phase_) {
       case Phase::kSelecting: status_.phase = "selecting"; break;
       case Phase::kNavigating: status_.phase = "navigating"; break;
+      case Phase::kLooking: status_.phase = "looking"; break;
       case Phase::kRecovering: status_.phase = "recovering"; break;
       case Phase::kDone: break;
     }
@@ -174,104 +295,87 @@ BaseVelocity ExploreBehavior::Tick(const ExploreTickInput& input, const mapping:
     return stop;
   }
   BindLineCheck(mapper);
-  const auto& costmap = mapper.costmap();
+  const auto& limits = options_.follower.limits;
   const Eigen::Vector2d position = input.pose.head<2>();
-  BaseVelocity command = control::LimitVelocity(stop, input.previous, input.dt, options_.follower.limits);
+  // Braking within the acceleration limit: the command whenever there is nothing to follow.
+  const BaseVelocity brake = control::LimitVelocity(stop, input.previous, input.dt, limits);
+  auto finish_tick = [&](const BaseVelocity& command) {
+    UpdateStatus(mapper, distance_travelled, input.time);
+    return status_.state == BehaviorState::kRunning ? command : stop;
+  };
 
   if (phase_ == Phase::kRecovering) {
     if (input.time < recovery_until_) {
-      UpdateStatus(mapper, distance_travelled, input.time);
-      return {recovery_direction_.x() * options_.backoff_speed, recovery_direction_.y() * options_.backoff_speed, 0.0};
+      const BaseVelocity backoff{recovery_direction_.x() * options_.backoff_speed,
+                                 recovery_direction_.y() * options_.backoff_speed, 0.0};
+      return finish_tick(control::LimitVelocity(backoff, input.previous, input.dt, limits));
     }
     phase_ = Phase::kSelecting;
-    goal_.reset();
-    follower_.Clear();
+    motion_anchor_ = position;
+    motion_time_ = input.time;
   }
-  if (phase_ == Phase::kSelecting) {
-    if (!SelectAndPlan(input, mapper, false)) {
-      UpdateStatus(mapper, distance_travelled, input.time);
-      return status_.state == BehaviorState::kRunning ? command : stop;
-    }
-  } else if (phase_ == Phase::kNavigating && input.time - last_reselect_ >= options_.reselect_period) {
-    if (!SelectAndPlan(input, mapper, true)) {
-      UpdateStatus(mapper, distance_travelled, input.time);
-      return status_.state == BehaviorState::kRunning ? command : stop;
-    }
-  }
-  if (phase_ == Phase::kNavigating) {
-    // New obstacles on the rest of the path, or on the goal: replan.
-    const bool goal_blocked = goal_ && !costmap.IsTraversable(costmap.geometry().Index(costmap.geometry().CellAt(*goal_)));
-    if (goal_blocked) {
-      if (!SelectAndPlan(input, mapper, false)) {
-        UpdateStatus(mapper, distance_travelled, input.time);
-        return status_.state == BehaviorState::kRunning ? command : stop;
-      }
-    } else if (!planning::PathIsClear(costmap, follower_.path(), follower_.state().segment, position,
-                                      options_.escape_radius)) {
-      if (!goal_ || !PlanTo(*goal_, look_at_, input, mapper)) {
-        if (goal_) Blacklist(*goal_, options_.blacklist_radius);
-        blacklist_map_version_ = mapper.grid().version();
-        goal_.reset();
-        if (!SelectAndPlan(input, mapper, false)) {
-          UpdateStatus(mapper, distance_travelled, input.time);
-          return status_.state == BehaviorState::kRunning ? command : stop;
-        }
-      }
-    }
-    const double clearance = costmap.DistanceAt(position);
-    command = follower_.Compute(input.pose, input.previous, clearance, input.dt);
-    if (follower_.state().goal_reached) {
+  if (const char* reason = ReselectReason(input, mapper)) {
+    if (phase_ == Phase::kLooking) {
       if (goal_) visited_.push_back({*goal_, options_.visited_radius});
+      visited_.push_back({position, options_.visited_radius});
       goal_.reset();
-      if (SelectAndPlan(input, mapper, false)) {
-        command = follower_.Compute(input.pose, input.previous, clearance, input.dt);
-      } else {
-        UpdateStatus(mapper, distance_travelled, input.time);
-        return status_.state == BehaviorState::kRunning ? command : stop;
-      }
     }
-    // Stuck: no progress along the path for a while.
-    const double remaining = follower_.state().remaining;
-    if (remaining < best_remaining_ - options_.stuck_progress) {
-      best_remaining_ = remaining;
-      progress_time_ = input.time;
-    } else if (input.time - progress_time_ > options_.stuck_timeout) {
-      bool give_up = false;
-      if (goal_) {
-        if (failed_goal_ && (*goal_ - *failed_goal_).norm() < options_.blacklist_radius) {
-          ++failed_count_;
-        } else {
-          failed_goal_ = goal_;
-          failed_count_ = 1;
-        }
-        if (failed_count_ >= options_.max_failures) {
-          Blacklist(*goal_, options_.blacklist_radius);
-          blacklist_map_version_ = mapper.grid().version();
-          give_up = true;
-        }
-      }
-      // Back away from the nearest point, or against the last motion.
-      Eigen::Vector2d away(-input.previous.forward, -input.previous.lateral);
-      double nearest = std::numeric_limits<double>::infinity();
-      const auto& so = safety.options();
-      for (const auto& p : safety.PointsInBase(input.pose)) {
-        const double d = control::SafetyLayer::DistanceToFootprint(p, so.half_length, so.half_width);
-        if (d >= 0.0 && d < nearest) {
-          nearest = d;
-          away = -p;
-        }
-      }
-      recovery_direction_ = away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d(-1.0, 0.0);
-      recovery_until_ = input.time + options_.backoff_time;
-      phase_ = Phase::kRecovering;
-      progress_time_ = input.time;
-      best_remaining_ = std::numeric_limits<double>::infinity();
-      command = {recovery_direction_.x() * options_.backoff_speed, recovery_direction_.y() * options_.backoff_speed, 0.0};
-      if (give_up) goal_.reset();
-    }
+    last_reason_ = reason;
+    if (!SelectAndPlan(input, mapper)) return finish_tick(brake);
   }
-  UpdateStatus(mapper, distance_travelled, input.time);
-  return command;
+
+  const double clearance = mapper.costmap().DistanceAt(position);
+  auto look = [&] {
+    // Turning in place on purpose is no lack of progress.
+    motion_anchor_ = position;
+    motion_time_ = progress_time_ = input.time;
+    const Eigen::Vector2d to = look_at_ - position;
+    return follower_.Turn(input.pose, std::atan2(to.y(), to.x()), input.previous, clearance, input.dt);
+  };
+  if (phase_ == Phase::kLooking) return finish_tick(look());
+  BaseVelocity command = follower_.Compute(input.pose, input.previous, clearance, input.dt);
+  if (follower_.state().goal_reached) {
+    if (NeedsLook(input.pose)) {
+      follower_.Clear();
+      StartLook(input.time);
+      ++plan_version_;
+      return finish_tick(look());
+    }
+    if (goal_) visited_.push_back({*goal_, options_.visited_radius});
+    goal_.reset();
+    last_reason_ = "goal reached";
+    if (!SelectAndPlan(input, mapper)) return finish_tick(brake);
+    if (phase_ == Phase::kLooking) return finish_tick(look());
+    command = follower_.Compute(input.pose, input.previous, clearance, input.dt);
+  }
+  // Stuck: no progress along the path to this goal, or no motion of the base, for a while.
+  const double remaining = follower_.state().remaining;
+  if (remaining < best_remaining_ - options_.stuck_progress) {
+    best_remaining_ = remaining;
+    progress_time_ = input.time;
+  }
+  if ((position - motion_anchor_).norm() > options_.stuck_progress) {
+    motion_anchor_ = position;
+    motion_time_ = input.time;
+  }
+  // The safety layer's report is of the last tick's command.
+  const bool blocked = safety.report().blocked && std::hypot(command.forward, command.lateral) > 0.02;
+  if (!blocked) {
+    blocked_since_ = -1.0;
+  } else if (blocked_since_ < 0.0) {
+    blocked_since_ = input.time;
+  }
+  if (input.time - progress_time_ > options_.stuck_timeout || input.time - motion_time_ > options_.stuck_timeout ||
+      (blocked_since_ >= 0.0 && input.time - blocked_since_ > options_.blocked_timeout)) {
+    blocked_since_ = -1.0;
+    StartRecovery(input, mapper, safety);
+    progress_time_ = motion_time_ = input.time;
+    best_remaining_ = std::numeric_limits<double>::infinity();
+    const BaseVelocity backoff{recovery_direction_.x() * options_.backoff_speed,
+                               recovery_direction_.y() * options_.backoff_speed, 0.0};
+    command = control::LimitVelocity(backoff, input.previous, input.dt, limits);
+  }
+  return finish_tick(command);
 }
 
 }  // namespace youbot::autonomy::missions

@@ -2,15 +2,23 @@
 //
 // Each tick, given the map, the pose and the raw-scan safety layer, it returns the base
 // command. Phases:
-//   selecting   find frontiers, evaluate them (reachability, path length, gain), let the
-//               strategy choose a goal and the global planner plan to it; a goal that
-//               cannot be planned to is blacklisted;
-//   navigating  follow the path; every tick check the rest of it against the costmap
-//               and replan when new obstacles cut it; every reselect_period re-run the
-//               strategy (which favours the current goal, so the robot keeps moving on);
-//               a reached goal is remembered so it is not chosen again;
-//   recovering  no progress for stuck_timeout: back away from the nearest obstacle,
-//               then replan; after max_failures the goal is blacklisted.
+//   selecting   find frontiers, evaluate them (one Dijkstra from the robot gives
+//               reachability and path lengths), let the strategy choose a goal and the
+//               global planner plan to it (Theta* reads the path off the same Dijkstra
+//               field); a goal that cannot be planned to is blacklisted;
+//   navigating  follow the path. It selects again (and so replans) only when needed:
+//               the rest of the path crosses a new obstacle, the goal became blocked, the
+//               target frontier has mostly been seen (less than target_seen_fraction of
+//               its cells are still frontier: the robot moves on before it gets there),
+//               the goal was reached, or every reselect_period (the strategy favours the
+//               current goal, so the robot keeps moving on, not back and forth);
+//   looking     at the goal (or when the best goal is within min_goal_distance), turn in
+//               place until the target is within the lidar's view (look_tolerance), it
+//               was seen, or look_timeout passed; the place then counts as visited;
+//   recovering  no progress (along the path, or of the base at all) for stuck_timeout,
+//               or the safety layer stopping the base for blocked_timeout:
+//               back away from the nearest obstacle, then select again; after
+//               max_failures on the same goal it is blacklisted.
 // It succeeds when no candidate is left (after one retry of the blacklisted goals if
 // the map changed since they were blacklisted).
 #ifndef YOUBOT_SERVER_AUTONOMY_MISSIONS_EXPLORE_BEHAVIOR_H_
@@ -46,8 +54,17 @@ struct ExploreBehaviorOptions {
   planning::ThetaStarOptions theta_star;
   planning::VisibilityGraphOptions visibility_graph;
   control::PathFollowerOptions follower;
-  double reselect_period = 1.0;     // s
+  // Exploration goals are waypoints: the base passes them at this speed (the follower's
+  // end_speed and goal_tolerance), it need not stop.
+  double waypoint_speed = 0.3;      // m/s
+  double waypoint_tolerance = 0.2;  // m
+  double reselect_period = 2.0;     // s
+  double target_seen_fraction = 0.5;  // select again when fewer of the target's cells are frontier
+  double min_reselect_interval = 0.5;  // s between selections for "target seen" and "period"
+  double min_goal_distance = 0.3;   // m, a goal this close is looked at, not driven to
+  double look_timeout = 3.0;        // s, turning to look at a frontier ends after this
   double stuck_timeout = 4.0;       // s without stuck_progress
+  double blocked_timeout = 0.8;     // s of the safety layer stopping the base before recovery
   double stuck_progress = 0.15;     // m
   double backoff_speed = 0.15;      // m/s
   double backoff_time = 1.0;        // s
@@ -59,7 +76,9 @@ struct ExploreBehaviorOptions {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExploreBehaviorOptions, strategy, planner, frontiers, evaluator,
                                                 information_gain, theta_star, visibility_graph, follower,
-                                                reselect_period, stuck_timeout, stuck_progress, backoff_speed,
+                                                waypoint_speed, waypoint_tolerance,
+                                                reselect_period, target_seen_fraction, min_reselect_interval,
+                                                min_goal_distance, look_timeout, stuck_timeout, blocked_timeout, stuck_progress, backoff_speed,
                                                 backoff_time, max_failures, blacklist_radius, visited_radius,
                                                 blacklist_retries, escape_radius)
 
@@ -84,24 +103,41 @@ class ExploreBehavior {
   const BehaviorStatus& status() const { return status_; }
   void Cancel();
   const planning::Path& path() const { return follower_.path(); }
+  const control::HolonomicPathFollower& follower() const { return follower_; }
   const std::vector<exploration::Frontier>& frontiers() const { return frontiers_; }
   const std::optional<Eigen::Vector2d>& goal() const { return goal_; }
   // Bumped when the path, goal or frontiers change.
   uint64_t plan_version() const { return plan_version_; }
 
-  // Figures for benchmarks.
+  // Figures for benchmarks: the wall time of every (re)plan (frontier search, evaluation,
+  // goal choice and path), their count and the number of recoveries.
   const std::vector<double>& planning_ms() const { return planning_ms_; }
   int replans() const { return replans_; }
+  int recoveries() const { return recoveries_; }
+  // Why the last (re)plan happened: "no goal", "map grew", "goal blocked", "path blocked",
+  // "target seen", "period", "goal reached" or "looked".
+  const char* last_reason() const { return last_reason_; }
+  const std::vector<exploration::BlacklistEntry>& blacklist() const { return blacklist_; }
 
  private:
-  enum class Phase { kSelecting, kNavigating, kRecovering, kDone };
+  enum class Phase { kSelecting, kNavigating, kLooking, kRecovering, kDone };
 
   void BindLineCheck(const mapping::Mapper& mapper);
   void RefreshCandidates(const ExploreTickInput& input, const mapping::Mapper& mapper);
-  // Chooses a goal and plans to it; false when none can be had this tick.
-  bool SelectAndPlan(const ExploreTickInput& input, const mapping::Mapper& mapper, bool keep_current);
-  bool PlanTo(const Eigen::Vector2d& goal, const Eigen::Vector2d& look_at, const ExploreTickInput& input,
-              const mapping::Mapper& mapper);
+  // Chooses a goal and plans to it; false when none can be had this tick (and the
+  // behaviour has succeeded when no candidate is left).
+  bool SelectAndPlan(const ExploreTickInput& input, const mapping::Mapper& mapper);
+  // Why the behaviour should select again this tick, or nullptr.
+  const char* ReselectReason(const ExploreTickInput& input, const mapping::Mapper& mapper) const;
+  // True when less than target_seen_fraction of the target frontier is still frontier.
+  bool TargetSeen(const mapping::Mapper& mapper) const;
+  // True when look_at is outside the follower's look tolerance from the current heading.
+  bool NeedsLook(const Eigen::Vector3d& pose) const;
+  // Turns to look at the target; the goal counts as reached.
+  void StartLook(double time);
+  // Starts backing away; true when the goal was given up (blacklisted).
+  bool StartRecovery(const ExploreTickInput& input, const mapping::Mapper& mapper,
+                     const control::SafetyLayer& safety);
   void Blacklist(const Eigen::Vector2d& point, double radius);
   void Finish(BehaviorState state, const std::string& error = {});
   void UpdateStatus(const mapping::Mapper& mapper, double distance_travelled, double time);
@@ -124,17 +160,26 @@ class ExploreBehavior {
   int retries_left_ = 0;
   std::optional<Eigen::Vector2d> goal_;
   Eigen::Vector2d look_at_ = Eigen::Vector2d::Zero();
+  std::vector<int> target_cells_;       // the target frontier's cells when it was chosen
+  uint64_t target_geometry_version_ = 0;
   std::optional<Eigen::Vector2d> failed_goal_;  // the goal of the last stuck episode
   int failed_count_ = 0;
   double last_reselect_ = -1e9;
+  // Progress along the path to the current goal, and of the base itself.
   double progress_time_ = 0.0;
   double best_remaining_ = 1e9;
+  Eigen::Vector2d motion_anchor_ = Eigen::Vector2d::Zero();
+  double motion_time_ = 0.0;
+  double blocked_since_ = -1.0;     // when the safety layer began stopping the base
   double recovery_until_ = 0.0;
+  double look_until_ = 0.0;
   Eigen::Vector2d recovery_direction_ = Eigen::Vector2d::Zero();  // base frame
   uint64_t plan_version_ = 0;
   std::vector<double> planning_ms_;
   int replans_ = 0;
+  int recoveries_ = 0;
   bool line_check_bound_ = false;
+  const char* last_reason_ = "no goal";
 };
 
 }  // namespace youbot::autonomy::missions

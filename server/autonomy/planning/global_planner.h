@@ -15,6 +15,8 @@
 
 namespace youbot::autonomy::planning {
 
+class GridSearch;
+
 // A polyline in the map frame from the start to the goal, metres.
 using Path = std::vector<Eigen::Vector2d>;
 
@@ -28,6 +30,13 @@ class GlobalPlanner {
   // can drive out of it); the goal is snapped to a traversable cell nearby.
   virtual std::optional<Path> Plan(const mapping::InflationCostmap& costmap, const Eigen::Vector2d& start,
                                    const Eigen::Vector2d& goal) = 0;
+  // The same, given a Dijkstra field just computed from `start` on this costmap (the
+  // exploration's reachability search): a planner may read the path off it instead of
+  // searching again. By default it plans from scratch.
+  virtual std::optional<Path> PlanInField(const GridSearch& field, const mapping::InflationCostmap& costmap,
+                                          const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
+    return Plan(costmap, start, goal);
+  }
   virtual std::string_view name() const = 0;
 };
 

@@ -15,33 +15,62 @@ constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
 
 bool HeapLess(const std::pair<float, int>& a, const std::pair<float, int>& b) { return a.first > b.first; }
 
+bool OnBorder(const mapping::GridGeometry& g, int x, int y) {
+  return x <= 0 || y <= 0 || x >= g.width - 1 || y >= g.height - 1;
+}
+
 }  // namespace
 
 GridSearch::GridSearch(const GridSearchOptions& options) : options_(options) {}
 
-void GridSearch::Prepare(const InflationCostmap& costmap) {
-  if (!(costmap.geometry() == geometry_) || stamp_.size() != static_cast<size_t>(costmap.geometry().size())) {
+void GridSearch::Prepare(const InflationCostmap& costmap, int start) {
+  if (!(costmap.geometry() == geometry_) || mark_.size() != static_cast<size_t>(costmap.geometry().size())) {
     geometry_ = costmap.geometry();
     g_.assign(geometry_.size(), kUnreached);
     parent_.assign(geometry_.size(), -1);
-    stamp_.assign(geometry_.size(), 0);
-    closed_.assign(geometry_.size(), 0);
+    mark_.assign(geometry_.size(), 0);
+    border_.assign(geometry_.size(), 0);
+    for (int y = 0; y < geometry_.height; ++y) {
+      for (int x = 0; x < geometry_.width; ++x) {
+        if (OnBorder(geometry_, x, y)) border_[geometry_.Index(x, y)] = 1;
+      }
+    }
     current_ = 0;
   }
-  if (++current_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    std::fill(closed_.begin(), closed_.end(), 0);
+  if (++current_ >= 0x7fffffffu) {
+    std::fill(mark_.begin(), mark_.end(), 0);
     current_ = 1;
   }
-  escape_cells_ = static_cast<int>(std::ceil(options_.start_escape_radius / geometry_.resolution));
+  const double res = geometry_.resolution;
+  escape_cells_ = static_cast<int>(std::ceil(options_.start_escape_radius / res));
+  start_cell_ = geometry_.CellOf(start);
+  source_ = start;
+  expanded_ = 0;
+  for (int c = 0; c < 256; ++c) {
+    const double factor = 1.0 + options_.cost_weight * std::min(c, InflationCostmap::kInscribed - 1) /
+                                    static_cast<double>(InflationCostmap::kInscribed - 1);
+    step_cost_[0][c] = static_cast<float>(res * factor);
+    step_cost_[1][c] = static_cast<float>(res * std::sqrt(2.0) * factor);
+  }
+}
+
+bool GridSearch::MayEnter(int cell, int x, int y, uint8_t cost) const {
+  if (border_[cell]) return false;
+  if (cost < InflationCostmap::kInscribed) return true;
+  if (cost != InflationCostmap::kInscribed) return false;
+  const int ex = x - start_cell_.x();
+  const int ey = y - start_cell_.y();
+  return ex * ex + ey * ey <= escape_cells_ * escape_cells_;
 }
 
 bool GridSearch::Enterable(const InflationCostmap& costmap, int start, int cell) const {
+  const auto& g = costmap.geometry();
+  const Eigen::Vector2i c = g.CellOf(cell);
+  if (OnBorder(g, c.x(), c.y())) return false;
   const uint8_t cost = costmap.cost(cell);
   if (cost < InflationCostmap::kInscribed) return true;
   if (cost != InflationCostmap::kInscribed) return false;
-  const auto& g = costmap.geometry();
-  const Eigen::Vector2i d = g.CellOf(cell) - g.CellOf(start);
+  const Eigen::Vector2i d = c - g.CellOf(start);
   const int r = static_cast<int>(std::ceil(options_.start_escape_radius / g.resolution));
   return d.squaredNorm() <= r * r;
 }
@@ -62,7 +91,7 @@ std::optional<int> GridSearch::Snap(const InflationCostmap& costmap, int start, 
     for (int dx = -r; dx <= r; ++dx) {
       const int d2 = dx * dx + dy * dy;
       const Eigen::Vector2i n = c + Eigen::Vector2i(dx, dy);
-      if (d2 >= best_d2 || !g.Contains(n)) continue;
+      if (d2 >= best_d2 || !g.Contains(n) || OnBorder(g, n.x(), n.y())) continue;
       const int i = g.Index(n);
       if (costmap.cost(i) < InflationCostmap::kInscribed) {
         best = i;
@@ -74,57 +103,53 @@ std::optional<int> GridSearch::Snap(const InflationCostmap& costmap, int start, 
 }
 
 std::optional<std::vector<int>> GridSearch::AStar(const InflationCostmap& costmap, int start, int goal) {
-  Prepare(costmap);
+  Prepare(costmap, start);
   const auto& g = geometry_;
+  if (border_[start] || border_[goal]) return std::nullopt;
   const double res = g.resolution;
+  const int w = g.width;
   const Eigen::Vector2i goal_cell = g.CellOf(goal);
-  start_cell_ = g.CellOf(start);
-  auto heuristic = [&](int cell) {
-    const Eigen::Vector2i c = g.CellOf(cell);
-    const int dx = std::abs(c.x() - goal_cell.x());
-    const int dy = std::abs(c.y() - goal_cell.y());
-    return static_cast<float>(res * (std::max(dx, dy) + (std::sqrt(2.0) - 1.0) * std::min(dx, dy)));
+  const float straight = static_cast<float>(res);
+  const float diagonal_extra = static_cast<float>(res * (std::sqrt(2.0) - 1.0));
+  auto heuristic = [&](int x, int y) {
+    const int dx = std::abs(x - goal_cell.x());
+    const int dy = std::abs(y - goal_cell.y());
+    return straight * static_cast<float>(std::max(dx, dy)) + diagonal_extra * static_cast<float>(std::min(dx, dy));
   };
+  const int offset[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
+  const uint8_t* costs = costmap.costs().data();
+  const uint32_t open = open_mark();
+  const uint32_t closed = closed_mark();
   heap_.clear();
   g_[start] = 0.0f;
   parent_[start] = -1;
-  stamp_[start] = current_;
-  heap_.emplace_back(heuristic(start), start);
-  const int r2 = escape_cells_ * escape_cells_;
-  const double diagonal = res * std::sqrt(2.0);
+  mark_[start] = open;
+  heap_.emplace_back(heuristic(start_cell_.x(), start_cell_.y()), start);
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), HeapLess);
     const int cell = heap_.back().second;
     heap_.pop_back();
-    if (closed_[cell] == current_) continue;
-    closed_[cell] = current_;
-    if (cell == goal) {
-      std::vector<int> path;
-      for (int c = goal; c != -1; c = parent_[c]) path.push_back(c);
-      std::reverse(path.begin(), path.end());
-      return path;
-    }
-    const int cx = cell % g.width;
-    const int cy = cell / g.width;
+    if (mark_[cell] == closed) continue;
+    mark_[cell] = closed;
+    ++expanded_;
+    if (cell == goal) return PathTo(goal);
+    const int cx = cell % w;
+    const int cy = cell / w;
+    const float d = g_[cell];
     for (int k = 0; k < 8; ++k) {
+      const int n = cell + offset[k];
+      const uint32_t m = mark_[n];
+      if (m == closed) continue;
+      const uint8_t cost = costs[n];
       const int nx = cx + kDx[k];
       const int ny = cy + kDy[k];
-      if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-      const int n = ny * g.width + nx;
-      if (closed_[n] == current_) continue;
-      const uint8_t cost = costmap.cost(n);
-      if (cost >= InflationCostmap::kInscribed) {
-        if (cost != InflationCostmap::kInscribed) continue;
-        const int ex = nx - start_cell_.x();
-        const int ey = ny - start_cell_.y();
-        if (ex * ex + ey * ey > r2) continue;
-      }
-      const float tentative = g_[cell] + static_cast<float>(StepCost(costmap, n, k < 4 ? res : diagonal));
-      if (stamp_[n] != current_ || tentative < g_[n]) {
-        stamp_[n] = current_;
+      if (!MayEnter(n, nx, ny, cost)) continue;
+      const float tentative = d + step_cost_[k < 4 ? 0 : 1][cost];
+      if (m != open || tentative < g_[n]) {
+        mark_[n] = open;
         g_[n] = tentative;
         parent_[n] = cell;
-        heap_.emplace_back(tentative + heuristic(n), n);
+        heap_.emplace_back(tentative + heuristic(nx, ny), n);
         std::push_heap(heap_.begin(), heap_.end(), HeapLess);
       }
     }
@@ -132,67 +157,77 @@ std::optional<std::vector<int>> GridSearch::AStar(const InflationCostmap& costma
   return std::nullopt;
 }
 
-void GridSearch::Dijkstra(const InflationCostmap& costmap, int start) {
-  Prepare(costmap);
+void GridSearch::Dijkstra(const InflationCostmap& costmap, int start, int stop_at, float max_distance) {
+  Prepare(costmap, start);
+  if (border_[start]) return;
   const auto& g = geometry_;
-  const double res = g.resolution;
-  start_cell_ = g.CellOf(start);
-  const int r2 = escape_cells_ * escape_cells_;
-  const double diagonal = res * std::sqrt(2.0);
-  // Step costs by cell cost, for the two step lengths.
-  float step_cost[2][256];
-  for (int c = 0; c < 256; ++c) {
-    const double factor = 1.0 + options_.cost_weight * std::min(c, 252) / 252.0;
-    step_cost[0][c] = static_cast<float>(res * factor);
-    step_cost[1][c] = static_cast<float>(diagonal * factor);
-  }
+  const int w = g.width;
   // Dial's bucket queue with buckets as wide as the cheapest step: a cell cannot improve
-  // another of its own bucket, so popping a bucket in any order is still exact.
-  const float width = static_cast<float>(res);
-  const int buckets = static_cast<int>(std::ceil(step_cost[1][255] / width)) + 2;
-  buckets_.resize(buckets);
+  // another of its own bucket, so popping a bucket in any order is still exact. A ring
+  // of buckets (a power of two) covers the costliest step.
+  const float width = static_cast<float>(g.resolution);
+  const float inverse_width = 1.0f / width;
+  int ring = 1;
+  while (ring < static_cast<int>(std::ceil(step_cost_[1][255] * inverse_width)) + 2) ring *= 2;
+  const long mask = ring - 1;
+  buckets_.resize(ring);
   for (auto& b : buckets_) b.clear();
+  const int offset[8] = {1, -1, w, -w, w + 1, -w + 1, w - 1, -w - 1};
+  const uint8_t* costs = costmap.costs().data();
+  const uint8_t* border = border_.data();
+  const uint32_t open = open_mark();
+  const uint32_t closed = closed_mark();
+  const int r2 = escape_cells_ * escape_cells_;
   g_[start] = 0.0f;
   parent_[start] = -1;
-  stamp_[start] = current_;
+  mark_[start] = open;
   buckets_[0].push_back(start);
   size_t pending = 1;
-  const uint8_t* costs = costmap.costs().data();
   for (long bucket = 0; pending > 0; ++bucket) {
-    auto& list = buckets_[bucket % buckets];
+    if (static_cast<float>(bucket) * width > max_distance) break;
+    auto& list = buckets_[bucket & mask];
     for (size_t k = 0; k < list.size(); ++k) {
       const int cell = list[k];
       --pending;
-      if (closed_[cell] == current_) continue;
-      closed_[cell] = current_;
+      if (mark_[cell] == closed) continue;
+      mark_[cell] = closed;
+      ++expanded_;
+      if (cell == stop_at) {
+        pending = 0;
+        break;
+      }
       const float d = g_[cell];
-      const int cx = cell % g.width;
-      const int cy = cell / g.width;
+      int cx = -1;
+      int cy = -1;
       for (int j = 0; j < 8; ++j) {
-        const int nx = cx + kDx[j];
-        const int ny = cy + kDy[j];
-        if (nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-        const int n = ny * g.width + nx;
-        if (closed_[n] == current_) continue;
+        const int n = cell + offset[j];
+        const uint32_t m = mark_[n];
+        if (m == closed || border[n]) continue;
         const uint8_t cost = costs[n];
         if (cost >= InflationCostmap::kInscribed) {
           if (cost != InflationCostmap::kInscribed) continue;
-          const int ex = nx - start_cell_.x();
-          const int ey = ny - start_cell_.y();
+          if (cx < 0) {
+            cx = cell % w;
+            cy = cell / w;
+          }
+          const int ex = cx + kDx[j] - start_cell_.x();
+          const int ey = cy + kDy[j] - start_cell_.y();
           if (ex * ex + ey * ey > r2) continue;
         }
-        const float tentative = d + step_cost[j < 4 ? 0 : 1][cost];
-        if (stamp_[n] != current_ || tentative < g_[n]) {
-          stamp_[n] = current_;
+        const float tentative = d + step_cost_[j < 4 ? 0 : 1][cost];
+        if (m != open || tentative < g_[n]) {
+          mark_[n] = open;
           g_[n] = tentative;
           parent_[n] = cell;
-          buckets_[static_cast<long>(tentative / width) % buckets].push_back(n);
+          const long index = std::max(bucket + 1, static_cast<long>(tentative * inverse_width));
+          buckets_[index & mask].push_back(n);
           ++pending;
         }
       }
     }
     list.clear();
   }
+  for (auto& b : buckets_) b.clear();
 }
 
 std::vector<int> GridSearch::PathTo(int cell) const {

@@ -5,11 +5,16 @@
 // step is the centre distance (res or sqrt(2) res) and c the entered cell's cost, so
 // paths keep away from walls where there is room. A cell may be entered when its cost is
 // below kInscribed; near the start, within start_escape_radius, inscribed cells may be
-// entered too, so a robot standing close to a wall can drive away from it.
+// entered too, so a robot standing close to a wall can drive away from it. Cells on the
+// grid's border are never entered (so neighbours need no bounds checks).
+//
+// Dijkstra uses Dial's bucket queue (buckets as wide as the cheapest step, which makes
+// it exact), A* a binary heap ordered by g + octile distance (consistent, so exact).
 #ifndef YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_
 #define YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -24,6 +29,8 @@ struct GridSearchOptions {
   double cost_weight = 3.0;            // extra cost per metre at cost 252, in metres
   double start_escape_radius = 0.35;   // m
   double goal_snap_radius = 0.3;       // m, a blocked goal moves to a free cell this close
+
+  bool operator==(const GridSearchOptions&) const = default;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GridSearchOptions, cost_weight, start_escape_radius,
                                                 goal_snap_radius)
@@ -35,12 +42,21 @@ class GridSearch {
 
   // A* from start to goal (cell indices); the cells of the optimal path, start first.
   std::optional<std::vector<int>> AStar(const mapping::InflationCostmap& costmap, int start, int goal);
-  // Dijkstra from start to every reachable cell; afterwards distance()/parent() hold it.
-  void Dijkstra(const mapping::InflationCostmap& costmap, int start);
-  // After Dijkstra: the path cost to `cell` (infinity when unreached) and the path.
-  float distance(int cell) const { return stamp_[cell] == current_ ? g_[cell] : kUnreached; }
-  bool reached(int cell) const { return stamp_[cell] == current_ && g_[cell] < kUnreached; }
+  // Dijkstra from start to every reachable cell (or until `stop_at` is settled, or the
+  // distances pass `max_distance`); afterwards distance()/parent() hold it.
+  void Dijkstra(const mapping::InflationCostmap& costmap, int start, int stop_at = -1,
+                float max_distance = std::numeric_limits<float>::infinity());
+  // After a search: the path cost to `cell` (kUnreached when unreached) and the path.
+  // For Dijkstra, a reached cell's distance is final once settled (always so after a full search).
+  float distance(int cell) const { return mark_[cell] >= open_mark() ? g_[cell] : kUnreached; }
+  bool reached(int cell) const { return mark_[cell] >= open_mark() && g_[cell] < kUnreached; }
+  bool settled(int cell) const { return mark_[cell] == closed_mark(); }
   std::vector<int> PathTo(int cell) const;
+  // The start cell and the grid of the last search.
+  int source() const { return source_; }
+  const mapping::GridGeometry& geometry() const { return geometry_; }
+  // Cells settled by the last search.
+  int expanded() const { return expanded_; }
 
   // True when the search may enter `cell` on a search from `start`.
   bool Enterable(const mapping::InflationCostmap& costmap, int start, int cell) const;
@@ -54,17 +70,24 @@ class GridSearch {
   static constexpr float kUnreached = 1e30f;
 
  private:
-  void Prepare(const mapping::InflationCostmap& costmap);
+  void Prepare(const mapping::InflationCostmap& costmap, int start);
+  uint32_t open_mark() const { return 2 * current_; }
+  uint32_t closed_mark() const { return 2 * current_ + 1; }
+  // True when a search from the last start may enter `cell` at (x, y) of cost `cost`.
+  bool MayEnter(int cell, int x, int y, uint8_t cost) const;
 
   GridSearchOptions options_;
   mapping::GridGeometry geometry_;
   std::vector<float> g_;
   std::vector<int> parent_;
-  std::vector<uint32_t> stamp_;
-  std::vector<uint32_t> closed_;
+  std::vector<uint32_t> mark_;  // 2 * current_: reached this search, + 1: settled
+  std::vector<uint8_t> border_;  // 1 on the grid's outer ring
   uint32_t current_ = 0;
   int escape_cells_ = 0;
   Eigen::Vector2i start_cell_ = Eigen::Vector2i::Zero();
+  int source_ = -1;
+  int expanded_ = 0;
+  float step_cost_[2][256];
   std::vector<std::pair<float, int>> heap_;
   std::vector<std::vector<int>> buckets_;
 };

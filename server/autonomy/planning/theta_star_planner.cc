@@ -56,11 +56,28 @@ std::optional<Path> ThetaStarPlanner::Plan(const InflationCostmap& costmap, cons
   if (!snapped) return std::nullopt;
   auto cells = search_.AStar(costmap, s, *snapped);
   if (!cells) return std::nullopt;
-  last_grid_path_ = *cells;
+  return Finish(costmap, std::move(*cells), start);
+}
+
+std::optional<Path> ThetaStarPlanner::PlanInField(const GridSearch& field, const InflationCostmap& costmap,
+                                                  const Eigen::Vector2d& start, const Eigen::Vector2d& goal) {
+  const auto& g = costmap.geometry();
+  const Eigen::Vector2i start_cell = g.CellAt(start);
+  const Eigen::Vector2i goal_cell = g.CellAt(goal);
+  if (!(field.geometry() == g) || !(field.options() == options_.search) || !g.Contains(start_cell) ||
+      !g.Contains(goal_cell) || field.source() != g.Index(start_cell) || !field.settled(g.Index(goal_cell))) {
+    return Plan(costmap, start, goal);
+  }
+  return Finish(costmap, field.PathTo(g.Index(goal_cell)), start);
+}
+
+Path ThetaStarPlanner::Finish(const InflationCostmap& costmap, std::vector<int> cells, const Eigen::Vector2d& start) {
+  last_grid_path_ = std::move(cells);
   const std::vector<int> vertices =
-      options_.smooth ? SmoothGridPath(costmap, *cells, options_.cost_tolerance, options_.search.start_escape_radius)
-                      : *cells;
-  return CellsToPath(g, vertices, start);
+      options_.smooth
+          ? SmoothGridPath(costmap, last_grid_path_, options_.cost_tolerance, options_.search.start_escape_radius)
+          : last_grid_path_;
+  return CellsToPath(costmap.geometry(), vertices, start);
 }
 
 }  // namespace youbot::autonomy::planning

@@ -34,12 +34,18 @@ class ThetaStarPlanner final : public GlobalPlanner {
 
   std::optional<Path> Plan(const mapping::InflationCostmap& costmap, const Eigen::Vector2d& start,
                            const Eigen::Vector2d& goal) override;
+  // Reads the grid path off the field when it was computed from the start's cell with
+  // this planner's search options and reaches the goal's cell; else Plan().
+  std::optional<Path> PlanInField(const GridSearch& field, const mapping::InflationCostmap& costmap,
+                                  const Eigen::Vector2d& start, const Eigen::Vector2d& goal) override;
   std::string_view name() const override { return "theta_star"; }
 
   // The grid path of the last successful plan (cells), before smoothing.
   const std::vector<int>& last_grid_path() const { return last_grid_path_; }
 
  private:
+  Path Finish(const mapping::InflationCostmap& costmap, std::vector<int> cells, const Eigen::Vector2d& start);
+
   ThetaStarOptions options_;
   GridSearch search_;
   std::vector<int> last_grid_path_;

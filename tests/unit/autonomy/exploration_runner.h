@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <queue>
 #include <string>
 #include <vector>
@@ -23,9 +24,17 @@ struct ExplorationResult {
   int contacts = 0;
   double min_clearance = 0.0;
   double distance = 0.0;
-  double tick_p50 = 0.0, tick_p99 = 0.0, tick_max = 0.0;
+  double tick_p50 = 0.0, tick_p99 = 0.0, tick_max = 0.0;  // wall ms per Observe+Act (the facade's figure)
+  double cpu_p50 = 0.0, cpu_p99 = 0.0, cpu_max = 0.0;     // thread CPU ms per Observe+Act (load-proof)
   double plan_p50 = 0.0, plan_p99 = 0.0;
 };
+
+// CPU time of the calling thread, ms: unlike wall time, other processes do not inflate it.
+inline double ThreadCpuMs() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
 
 inline double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -92,18 +101,20 @@ inline ExplorationResult RunExploration(const WorldLayout& layout, const std::st
   Autonomy autonomy(LocalizationMode::kGpsAlways, options_json);
   const auto truth = ReachableFree(world);
   ExplorationResult result;
-  std::vector<double> ticks;
+  std::vector<double> ticks, cpu;
   constexpr double kDt = 0.05;
   bool started = false;
   int checkpoint = 0;
   while (world.time() < time_limit) {
     const SensorFrame sensors = world.Sensors();
+    const double cpu_start = ThreadCpuMs();
     autonomy.Observe(sensors);
     if (!started) {
       autonomy.StartExplore({});
       started = true;
     }
     const CommandFrame command = autonomy.Act(sensors);
+    cpu.push_back(ThreadCpuMs() - cpu_start);
     ticks.push_back(autonomy.last_tick_ms());
     world.Apply(command.base, kDt);
     if (checkpoint < 3 && world.time() >= 60.0 * (checkpoint + 1)) {
@@ -123,6 +134,9 @@ inline ExplorationResult RunExploration(const WorldLayout& layout, const std::st
   result.tick_p50 = Percentile(ticks, 0.5);
   result.tick_p99 = Percentile(ticks, 0.99);
   result.tick_max = Percentile(ticks, 1.0);
+  result.cpu_p50 = Percentile(cpu, 0.5);
+  result.cpu_p99 = Percentile(cpu, 0.99);
+  result.cpu_max = Percentile(cpu, 1.0);
   result.plan_p50 = Percentile(autonomy.planning_times_ms(), 0.5);
   result.plan_p99 = Percentile(autonomy.planning_times_ms(), 0.99);
   return result;

@@ -157,7 +157,7 @@ class SyntheticWorld {
     double best = std::numeric_limits<double>::infinity();
     const int n = 24;
     for (int s = 0; s < 4; ++s) {
-      for (int k = 0; k < n; ++k) {
+      for (int k = 0; k <= n; ++k) {  // both corners of every side
         const double t = -1.0 + 2.0 * k / n;
         Eigen::Vector2d local;
         switch (s) {
