@@ -40,20 +40,7 @@ grpc::Status MissionServiceImpl::IdentifyTables(grpc::ServerContext* ctx,
   if (auto s = CheckRequestId(req->request_id()); !s.ok()) return s;
   const bool explore_first = req->explore_first();
   if (!explore_first) {
-    // An explored map: the newest EXPLORE mission (or identification, which explores when
-    // asked) succeeded, and no Reset came after it (sim time restarts at a Reset).
-    const auto status = c_.hub.status.Get();
-    bool explored = false;
-    for (const auto& m : c_.missions.List(MissionRunner::kDefaultHistory)) {
-      const bool identified = m.kind() == v1::IDENTIFY_TABLES && m.state() == v1::SUCCEEDED;
-      if (m.kind() != v1::EXPLORE && !identified) continue;
-      explored = m.state() == v1::SUCCEEDED && (!status || m.finished_sim_time() <= status->sim_time());
-      break;
-    }
-    if (!explored)
-      return {grpc::StatusCode::FAILED_PRECONDITION,
-              "no explored map: run Explore to the end first, or set explore_first in the "
-              "IdentifyTablesRequest"};
+    if (auto s = c_.runner.RequireExploredMap(); !s.ok()) return s;
   }
   return c_.runner.StartMission(
       v1::IDENTIFY_TABLES, req->request_id(),
@@ -65,8 +52,8 @@ grpc::Status MissionServiceImpl::TransferObjects(grpc::ServerContext* ctx,
                                                  v1::Mission*) {
   if (auto s = CheckAuth(c_.auth, ctx); !s.ok()) return s;
   return {grpc::StatusCode::UNIMPLEMENTED,
-          "TransferObjects is not implemented in this server version yet; Explore and "
-          "ScriptedDrive are available"};
+          "TransferObjects is not implemented in this server version yet; Explore, "
+          "IdentifyTables and ScriptedDrive are available"};
 }
 
 grpc::Status MissionServiceImpl::ScriptedDrive(grpc::ServerContext* ctx,

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "server/missions/explore_mission.h"
+#include "server/missions/identify_tables_mission.h"
 #include "server/missions/scripted_drive.h"
 #include "server/runtime/limits.h"
 #include "sim/scenario/generator.h"
@@ -169,27 +170,38 @@ v1::CommandReply CommandHandler::Execute(const std::string& text) {
     }
     return finish(st, "mission " + m.id() + " started");
   }
-  if (command == "start_identify_tables" || command == "start_transfer_objects") {
+  if (command == "start_identify_tables") {
     std::string request_id;
     if (auto s = String(j, "request_id", MissionRunner::kMaxRequestIdBytes, &request_id); !s.ok())
       return finish(s, "");
-    if (command == "start_transfer_objects") {
-      for (const char* key : {"source", "target"}) {
-        std::string kind;
-        if (auto s = String(j, key, 16, &kind); !s.ok()) return finish(s, "");
-        for (auto& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-        const bool ok = kind.empty() || (std::string(key) == "source" ? (kind == "EASY" || kind == "HARD")
-                                                                      : kind == "EMPTY");
-        if (!ok)
-          return finish(Invalid(std::string(key) == "source" ? "source must be EASY or HARD"
-                                                             : "target must be EMPTY"), "");
-      }
+    const bool explore_first = Flag(j, "explore_first");
+    if (!explore_first) {
+      if (auto s = runner_.RequireExploredMap(); !s.ok()) return finish(s, "");
     }
-    // The same answer as MissionService until these missions exist in the server.
+    v1::Mission m;
+    const grpc::Status st = runner_.StartMission(v1::IDENTIFY_TABLES, request_id, [explore_first] {
+      return std::make_unique<IdentifyTablesTask>(explore_first);
+    }, &m);
+    return finish(st, "mission " + m.id() + " started");
+  }
+  if (command == "start_transfer_objects") {
+    std::string request_id;
+    if (auto s = String(j, "request_id", MissionRunner::kMaxRequestIdBytes, &request_id); !s.ok())
+      return finish(s, "");
+    for (const char* key : {"source", "target"}) {
+      std::string kind;
+      if (auto s = String(j, key, 16, &kind); !s.ok()) return finish(s, "");
+      for (auto& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      const bool ok = kind.empty() || (std::string(key) == "source" ? (kind == "EASY" || kind == "HARD")
+                                                                    : kind == "EMPTY");
+      if (!ok)
+        return finish(Invalid(std::string(key) == "source" ? "source must be EASY or HARD"
+                                                           : "target must be EMPTY"), "");
+    }
+    // The same answer as MissionService until this mission exists in the server.
     return finish({grpc::StatusCode::UNIMPLEMENTED,
-                   std::string(command == "start_identify_tables" ? "IdentifyTables" : "TransferObjects") +
-                       " is not implemented in this server version yet; Explore and ScriptedDrive "
-                       "are available"},
+                   "TransferObjects is not implemented in this server version yet; Explore, "
+                   "IdentifyTables and ScriptedDrive are available"},
                   "");
   }
   if (command == "cancel_mission") {

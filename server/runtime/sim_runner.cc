@@ -481,6 +481,18 @@ grpc::Status SimRunner::GroundTruth(v1::GroundTruth* out) {
   return st;
 }
 
+grpc::Status SimRunner::RequireExploredMap() {
+  return Call(
+      [this] {
+        if (!autonomy_) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no world yet");
+        if (autonomy_->explored()) return grpc::Status::OK;
+        return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                            "no explored map: run Explore to the end first, or set explore_first "
+                            "in the IdentifyTablesRequest");
+      },
+      options_.command_timeout);
+}
+
 grpc::Status SimRunner::StartMission(v1::MissionKind kind, const std::string& request_id,
                                      TaskFactory factory, v1::Mission* out) {
   auto mission = std::make_shared<v1::Mission>();

@@ -99,6 +99,11 @@ class SimRunner {
   grpc::Status GroundTruth(v1::GroundTruth* out);
 
   // Missions: queued here so the start is ordered with e-stop and reset.
+  // OK when the current world's map has been explored to the end (an Explore, or an
+  // identification that explored first, succeeded since the last Reset); otherwise
+  // FAILED_PRECONDITION saying what to do.
+  grpc::Status RequireExploredMap();
+
   grpc::Status StartMission(v1::MissionKind kind, const std::string& request_id,
                             TaskFactory factory, v1::Mission* out);
   grpc::Status CancelMission(const std::string& id, v1::Mission* out);

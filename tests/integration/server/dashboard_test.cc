@@ -183,6 +183,13 @@ TEST_F(DashboardTest, WebSocketCommandsFollowTheTokenRule) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->code(), "INVALID_ARGUMENT");
 
+  // IdentifyTables is started from the page as through gRPC: it needs an explored map.
+  ws.Send(std::string(R"({"command": "start_identify_tables", "token": ")") + kToken + "\"}");
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->code(), "FAILED_PRECONDITION") << r->message();
+  EXPECT_NE(r->message().find("explore_first"), std::string::npos) << r->message();
+
   // A scripted drive, then the e-stop without a token cancels it.
   ws.Send(std::string(R"({"command": "scripted_drive", "token": ")") + kToken + "\"}");
   r = ws.Reply();
