@@ -48,7 +48,8 @@ class ClientMissionsE2E(ServerCase):
         self.assertEqual(s.id, m.id)
         self.assertAlmostEqual(s.coverage, m.progress.coverage)
         self.assertEqual(self.client.summary(m.id).state, s.state)
-        self.assertEqual(self.client.state().active_mission_id, "")
+        # The robot state is a separate snapshot, republished at the next control tick.
+        wait_until(lambda: self.client.state().active_mission_id == "", 10, what="no active mission in the state")
 
     def test_keyboard_interrupt_cancels_the_mission(self):
         seen: list = []
@@ -65,7 +66,10 @@ class ClientMissionsE2E(ServerCase):
         self.assertEqual(last.state, mission_pb2.CANCELED)
         self.assertEqual(self.client.get_mission(last.id).state, mission_pb2.CANCELED)
         self.assertEqual(self.client.state().active_mission_id, "")
-        # The base is at rest after the cancel.
+        # The base is at rest after the cancel: once its velocity servos have braked
+        # (well within 0.5 s of sim time), it does not move over the next second.
+        sim_cancel = self.client.state().sim_time
+        wait_until(lambda: self.client.state().sim_time > sim_cancel + 0.5, 30, what="0.5 s of sim time")
         t0 = self.client.ground_truth().robot_pose
         sim0 = self.client.state().sim_time
         wait_until(lambda: self.client.state().sim_time > sim0 + 1.0, 30, what="1 s of sim time")
