@@ -31,6 +31,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 mapping::CostmapOptions SmallCostmap() {
   mapping::CostmapOptions o;
   o.lethal_radius = 0.12;
+  o.unknown_radius = 0.12;  // the same small robot: its unknown band is as wide as its lethal one
   o.circumscribed_radius = 0.15;
   o.inflation_radius = 0.3;
   o.cost_scaling_factor = 8.0;
@@ -326,8 +327,10 @@ TEST(ThetaStar, EscapesFromNearAWallAndSnapsABlockedGoal) {
   // The start is in the inscribed band of the wall at y = 0.
   const Eigen::Vector2d start = g.CenterOf(Eigen::Vector2i(20, 2));
   ASSERT_FALSE(costmap.IsTraversable(g.Index(g.CellAt(start))));
-  // The goal too, near the same wall further on: it is moved to a traversable cell nearby.
-  const Eigen::Vector2d goal = g.CenterOf(Eigen::Vector2i(30, 2));
+  // The goal too, near the same wall further on (beyond the start's escape radius): it is
+  // moved to a traversable cell nearby.
+  const Eigen::Vector2d goal = g.CenterOf(Eigen::Vector2i(36, 2));
+  ASSERT_GT((goal - start).norm(), ThetaStarOptions{}.search.start_escape_radius);
   ThetaStarPlanner planner;
   const auto path = planner.Plan(costmap, start, goal);
   ASSERT_TRUE(path);
