@@ -2,7 +2,8 @@
 // a robot whose wheels spin in place recovers (backs off) and blacklists the goals it
 // cannot reach, then ends the exploration instead of hanging or failing; a glass door
 // (the lidar sees through, the base cannot pass) is given up the same way while the rest
-// is explored; the strategies and planners are chosen by options JSON.
+// is explored; in an open house it ends only when no frontier is reachable; the
+// strategies and planners are chosen by options JSON.
 #include <cmath>
 #include <memory>
 #include <set>
@@ -13,6 +14,8 @@
 #include "server/autonomy/autonomy.h"
 #include "server/autonomy/autonomy_options.h"
 #include "server/autonomy/control/safety_layer.h"
+#include "server/autonomy/exploration/frontier_detector.h"
+#include "server/autonomy/exploration/frontier_evaluator.h"
 #include "server/autonomy/localization/localizer.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/explore_behavior.h"
@@ -92,6 +95,46 @@ TEST(ExploreBehavior, StuckRobotRecoversBlacklistsUnreachableGoalsAndStillFinish
   EXPECT_FALSE(b.blacklist().empty());
   std::printf("stuck robot: done at %.1f s after %d recoveries, %zu blacklisted goals\n", world.time(), b.recoveries(),
               b.blacklist().size());
+}
+
+// Two rooms of 5 x 5 m with an open door between them, a table in the second.
+WorldLayout TwoRooms() {
+  WorldLayout w;
+  w.min = {0, 0};
+  w.max = {10, 5};
+  AddWall(&w, {0, 0}, {10, 0});
+  AddWall(&w, {10, 0}, {10, 5});
+  AddWall(&w, {10, 5}, {0, 5});
+  AddWall(&w, {0, 5}, {0, 0});
+  AddWall(&w, {5, 0}, {5, 5}, {{2.5, 1.0}});
+  w.tables.push_back({{7.5, 3.5}, 0.4});
+  w.start = {2.0, 2.5, 0.3};
+  return w;
+}
+
+TEST(ExploreBehavior, EndsOnlyWhenNoReachableFrontierIsLeft) {
+  SyntheticWorld world(TwoRooms());
+  Stack stack;
+  while (world.time() < 600.0) {
+    stack.Tick(&world);
+    if (stack.explore->status().state != BehaviorState::kRunning) break;
+  }
+  const auto& b = *stack.explore;
+  ASSERT_EQ(b.status().state, BehaviorState::kSucceeded) << b.status().error;
+  EXPECT_EQ(world.contacts(), 0);
+  EXPECT_GT(world.pose().x(), 5.0) << "it went through the door into the second room";
+  // An independent look at the final map, with nothing blacklisted or visited: no
+  // frontier cluster has a reachable viewpoint.
+  const auto frontiers = exploration::FindFrontiers(stack.mapper.grid(), stack.options.explore.frontiers);
+  exploration::FrontierEvaluator evaluator(stack.options.explore.evaluator);
+  const auto candidates = evaluator.Evaluate(stack.mapper.grid(), stack.mapper.costmap(), frontiers,
+                                             stack.localizer.estimate().pose.head<2>(), {});
+  for (const auto& c : candidates) {
+    ADD_FAILURE() << "reachable frontier left at (" << c.centroid.x() << ", " << c.centroid.y() << "), "
+                  << c.size << " cells, path " << c.path_length << " m";
+  }
+  std::printf("two rooms: done at %.1f s, %zu frontier clusters left, none reachable\n", world.time(),
+              frontiers.size());
 }
 
 // Two rooms of 5 x 5 m; the door between them is closed by glass.

@@ -213,6 +213,10 @@ TEST(ThetaStar, NeverLongerThanTheBruteForceGridPathAndNeverThroughABlockedCell)
     const double straight = (goal - start).norm();
     EXPECT_GE(PathLength(*plain_path), straight - 1e-9);
     EXPECT_LE(PathLength(*plain_path), shortest[s.goal] + 1e-6) << "seed " << seed;
+    // The any-angle bound: an 8-connected path is at most 1 / cos(pi / 8) (8.2%) longer
+    // than the straight segments it follows, so no path that stays in free space can be
+    // shorter than the brute-force optimum divided by that (less a cell for the ends).
+    EXPECT_GE(PathLength(*plain_path), shortest[s.goal] * std::cos(M_PI / 8.0) - g.resolution) << "seed " << seed;
     EXPECT_LE(PathLength(*plain_path), GridPathLength(g, plain_planner.last_grid_path()) + 1e-6);
     const double ratio = PathLength(*path) / shortest[s.goal];
     worst_ratio = std::max(worst_ratio, ratio);
