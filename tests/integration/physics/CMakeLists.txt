@@ -19,3 +19,10 @@ if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
   target_link_libraries(arm_sequence_physics_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
   gtest_discover_tests(arm_sequence_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
 endif()
+
+# Nudge an out-of-reach object outwards, then pick it, through RobotIO in the default house.
+if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
+  add_executable(nudge_physics_test nudge_physics_test.cc)
+  target_link_libraries(nudge_physics_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
+  gtest_discover_tests(nudge_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
+endif()

@@ -1,0 +1,339 @@
+#include "server/autonomy/manipulation/nudge_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <optional>
+#include <utility>
+
+namespace youbot::autonomy::manipulation {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using perception::ObjectEstimate;
+using perception::ObjectPosture;
+using perception::ObjectShape;
+
+// The pushed object as a box in the base frame (a cylinder as its bounding square).
+struct PushedBox {
+  Eigen::Vector3d center;
+  Eigen::Vector3d half;
+  double yaw;
+};
+
+// Distance from p to the yawed box (0 inside).
+double DistanceToBox(const Eigen::Vector3d& p, const PushedBox& b) {
+  const Eigen::Vector3d d = p - b.center;
+  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+  const Eigen::Vector3d local(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  return (local.cwiseAbs() - b.half).cwiseMax(0.0).norm();
+}
+
+// True when the links (spheres of `link_radius` along them) and the palm of the arm at q keep
+// `margin` from the pushed object. The finger pads are not checked: they cage the object on
+// purpose.
+bool ClearOfPushed(const ArmMotionPlanner& planner, const JointVector& q, const PushedBox& box, double link_radius,
+                   double margin) {
+  for (const ArmMotionPlanner::Probe& p : planner.Probes(q)) {
+    if (p.arm_link && DistanceToBox(p.point, box) < link_radius + margin) return false;
+  }
+  // Points of the object's volume must stay outside the palm box (j5 frame, sim/models/youbot.xml).
+  const Eigen::Isometry3d to_palm = planner.kinematics().Frames(q).j5.inverse();
+  const Eigen::Vector3d lo(-0.022 - margin, -0.058 - margin, 0.006 - margin);
+  const Eigen::Vector3d hi(0.022 + margin, 0.058 + margin, 0.030 + margin);
+  const double c = std::cos(box.yaw), s = std::sin(box.yaw);
+  constexpr int kN = 4;
+  for (int i = 0; i <= kN; ++i) {
+    for (int j = 0; j <= kN; ++j) {
+      for (int k = 0; k <= kN; ++k) {
+        const Eigen::Vector3d l = box.half.cwiseProduct(Eigen::Vector3d(2.0 * i / kN - 1, 2.0 * j / kN - 1, 2.0 * k / kN - 1));
+        const Eigen::Vector3d w = box.center + Eigen::Vector3d(c * l.x() - s * l.y(), s * l.x() + c * l.y(), l.z());
+        const Eigen::Vector3d pl = to_palm * w;
+        if ((pl.array() > lo.array()).all() && (pl.array() < hi.array()).all()) return false;
+      }
+    }
+  }
+  return true;
+}
+
+// j1-only trajectory with a smoothstep timing law.
+JointTrajectory TurnJ1(const JointVector& from, double angle, double speed, const MotionOptions& m) {
+  JointTrajectory t;
+  const double duration = std::max(m.min_duration, std::fabs(angle) / speed);
+  const int n = std::max(1, static_cast<int>(std::ceil(duration / m.dt - 1e-9)));
+  for (int k = 0; k <= n; ++k) {
+    JointVector q = from;
+    q[0] += angle * SmoothStep(static_cast<double>(k) / n);
+    t.times.push_back(k * duration / n);
+    t.points.push_back(q);
+  }
+  return t;
+}
+
+// Half the object's extent across a direction at angle `relative` to one of its faces.
+double HalfExtent(const ObjectEstimate& o, double relative, double half) {
+  if (o.shape == ObjectShape::kCylinder) return half;
+  return half * (std::fabs(std::cos(relative)) + std::fabs(std::sin(relative)));
+}
+
+}  // namespace
+
+Eigen::Vector3d NudgeDockPose(const TableEstimate& table, double bearing, const NudgeOptions& options) {
+  const Eigen::Vector2d ray(std::cos(bearing), std::sin(bearing));
+  const Eigen::Vector2d base = table.center + (table.radius + options.dock_gap + options.base_front) * ray;
+  return {base.x(), base.y(), WrapAngle(bearing + kPi)};
+}
+
+NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate> others, const TableEstimate& table,
+                    const Eigen::Vector3d& base_pose, const ArmMotionPlanner& planner, const JointVector& current,
+                    const NudgeOptions& options, const GraspOptions& grasp, const DockOptions& dock) {
+  NudgePlan plan;
+  plan.base_pose = base_pose;
+  if (object.posture != ObjectPosture::kStanding) {
+    plan.reason = "only standing objects are nudged";
+    return plan;
+  }
+  const ArmKinematics& k = planner.kinematics();
+  const MotionOptions& m = planner.options();
+  const Eigen::Vector2d j1(k.geometry().j1[0], k.geometry().j1[1]);
+  const Eigen::Vector3d o3 = MapToBase(base_pose, object.center);
+  const Eigen::Vector2d rel = o3.head<2>() - j1;
+  const double radius = rel.norm();
+  const double azimuth = std::atan2(rel.y(), rel.x());
+  const Eigen::Vector2d table_c = MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>();
+  const double h = object.height > 0 ? object.height : object.length;
+
+  ArmWorld world;
+  world.robot = RobotBody();
+  world.tables.push_back({table_c, table.radius, table.height});
+  for (const ObjectEstimate& other : others) {
+    const Eigen::Vector3d c = MapToBase(base_pose, other.center);
+    const double oh = other.height > 0 ? other.height : 0.05;
+    world.boxes.push_back({"other object",
+                           {c.x(), c.y(), table.height + oh / 2},
+                           {options.object_half + options.object_margin, options.object_half + options.object_margin,
+                            oh / 2 + options.object_margin},
+                           other.yaw - base_pose.z()});
+  }
+
+  // The object must fit between the open pads at this azimuth.
+  const double yaw_base = object.yaw - base_pose.z();
+  const double across = HalfExtent(object, yaw_base - azimuth, options.object_half);
+  if (across + options.cage_clearance > options.pad_inner) {
+    plan.reason = "the object does not fit between the open pads from this side";
+    return plan;
+  }
+  // The predicted object after the pushing pad has turned it about j1 by `theta`: centre on
+  // the circle of `radius`, a face against the pad.
+  const auto predicted = [&](double theta, double sign) {
+    ObjectEstimate e = object;
+    const double a = azimuth + sign * theta;
+    const Eigen::Vector2d p = j1 + radius * Eigen::Vector2d(std::cos(a), std::sin(a));
+    e.center = BaseToMap(base_pose, {p.x(), p.y(), object.center.z()});
+    e.centroid = e.center;
+    e.yaw = std::remainder(a + base_pose.z(), kPi / 2);
+    return e;
+  };
+  const auto pushed_box = [&](const ObjectEstimate& e) {
+    const Eigen::Vector3d c = MapToBase(base_pose, e.center);
+    return PushedBox{{c.x(), c.y(), table.height + h / 2},
+                     {options.object_half, options.object_half, h / 2},
+                     e.shape == ObjectShape::kCylinder ? 0.0 : e.yaw - base_pose.z()};
+  };
+  const double outline = options.object_half * std::sqrt(2.0);
+  // Once pushed, a face of the object lies against the trailing pad: its centre trails the
+  // arm plane by this angle.
+  const double lag = (options.pad_inner - options.object_half) / radius;
+
+  std::string reason = "no sweep direction works";
+  for (double sign : {1.0, -1.0}) {
+    // The object's path: on the table, clear of the others, until far enough out.
+    std::optional<double> theta_end;
+    std::string path_reason;
+    for (double theta = 0.0; theta <= options.max_sweep + 1e-9 && !theta_end && path_reason.empty();
+         theta += options.sweep_step) {
+      const ObjectEstimate e = predicted(theta, sign);
+      const double d = (e.center.head<2>() - table.center).norm();
+      if (d + outline > table.radius - options.rim_margin) path_reason = "the push would bring it too near the rim";
+      for (const ObjectEstimate& other : others) {
+        if (perception::FootprintGap(e, other) < options.min_clearance && path_reason.empty()) {
+          path_reason = "another object is in the way";
+        }
+      }
+      if (path_reason.empty() && d >= options.min_final_distance) theta_end = theta;
+    }
+    if (!theta_end) {
+      reason = path_reason.empty() ? "the sweep range does not bring it far enough out" : path_reason;
+      continue;
+    }
+    const ObjectEstimate expected = predicted(*theta_end, sign);
+    if (options.check_graspable) {
+      const Eigen::Vector3d grasp_dock = DockPose(table, DockBearing(table, expected, dock), k.geometry(), dock);
+      const GraspPlan g = PlanGrasp(expected, grasp_dock, table, planner, current, grasp);
+      if (!g.ok) {
+        reason = "still not graspable where the push would leave it (" + g.reason + ")";
+        continue;
+      }
+    }
+    const double sweep = sign * (*theta_end + lag + options.sweep_extra);
+    const double j1_margin = grasp.limit_margin;
+    for (double pitch = options.min_pitch; pitch <= options.max_pitch + 1e-9; pitch += options.pitch_step) {
+      const double drop = 0.0225 * std::fabs(std::cos(pitch)) + 0.011 * std::fabs(std::sin(pitch));
+      const double z = table.height + options.tip_clearance + drop;
+      for (double offset = options.min_offset; offset <= options.max_offset + 1e-9; offset += options.offset_step) {
+        const double r = radius - offset;
+        const GripperPose start{{j1.x() + r * std::cos(azimuth), j1.y() + r * std::sin(azimuth), z}, pitch, 0.0};
+        const IkResult qs = k.Solve(start, current, GraspIk(grasp, false));
+        if (qs.status != IkStatus::kOk) {
+          reason = std::string("push pose ") + ToString(qs.status);
+          continue;
+        }
+        // Lowered from straight above, or (at the edge of the reach, where the arm cannot rise
+        // there) brought in from the robot's side, the object sliding in between the pads.
+        const Eigen::Vector3d inward(-std::cos(azimuth), -std::sin(azimuth), 0.0);
+        const GripperPose aboves[2] = {
+            {start.position + Eigen::Vector3d(0, 0, options.approach_height), pitch, 0.0},
+            {start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise), pitch, 0.0}};
+        const PushedBox at_start = pushed_box(object);
+        std::optional<std::pair<JointVector, MotionResult>> approach;
+        for (const GripperPose& above : aboves) {
+          if (approach) break;
+          const IkResult qa = k.Solve(above, qs.best.q, GraspIk(grasp, false));
+          if (qa.status != IkStatus::kOk) {
+            reason = std::string("above the object ") + ToString(qa.status);
+            continue;
+          }
+          if (auto hit = planner.Collision(qa.best.q, world)) {
+            reason = "before lowering the arm hits the " + *hit;
+            continue;
+          }
+          MotionResult lowering = planner.CartesianMove(qa.best.q, start, world);
+          if (!lowering.ok) {
+            reason = "lowering: " + lowering.error;
+            continue;
+          }
+          bool clear = true;
+          for (const JointVector& q : lowering.trajectory.points) {
+            clear = clear && ClearOfPushed(planner, q, at_start, options.link_radius, options.palm_clearance);
+          }
+          if (!clear) {
+            reason = "lowering: the palm or the arm would touch the object";
+            continue;
+          }
+          approach.emplace(qa.best.q, std::move(lowering));
+        }
+        if (!approach) continue;
+        const JointVector q_above = approach->first;
+        const MotionResult& lowering = approach->second;
+        bool clear = true;
+        const JointVector q_start = lowering.trajectory.points.back();
+        JointVector q_end = q_start;
+        q_end[0] += sweep;
+        if (!k.WithinLimits(q_end, j1_margin)) {
+          reason = "the sweep goes beyond j1's limit";
+          continue;
+        }
+        // Every pose of the sweep: clear of the robot, the table and the other objects; the
+        // palm and links clear of the pushed object where it is predicted to be.
+        std::string sweep_reason;
+        const int steps = std::max(1, static_cast<int>(std::ceil(std::fabs(sweep) / options.sweep_step)));
+        for (int i = 0; i <= steps && sweep_reason.empty(); ++i) {
+          JointVector q = q_start;
+          const double turned = std::fabs(sweep) * i / steps;
+          q[0] += sign * turned;
+          if (auto hit = planner.Collision(q, world)) sweep_reason = "the sweep hits the " + *hit;
+          const PushedBox at = pushed_box(predicted(std::max(0.0, turned - lag), sign));
+          if (sweep_reason.empty() && !ClearOfPushed(planner, q, at, options.link_radius, options.palm_clearance)) {
+            sweep_reason = "the palm or the arm would touch the object while pushing";
+          }
+        }
+        if (!sweep_reason.empty()) {
+          reason = sweep_reason;
+          continue;
+        }
+        JointVector q_back = q_end;
+        q_back[0] -= sign * options.back_off;
+        const PushedBox at_end = pushed_box(expected);
+        if (auto hit = planner.Collision(q_back, world)) {
+          reason = "backing off hits the " + *hit;
+          continue;
+        }
+        const GripperPose back_pose = k.Forward(q_back);
+        const GripperPose lifted{back_pose.position + Eigen::Vector3d(0, 0, options.lift_height), back_pose.pitch,
+                                 back_pose.roll};
+        const MotionResult lifting = planner.CartesianMove(q_back, lifted, world);
+        if (!lifting.ok) {
+          reason = "lifting: " + lifting.error;
+          continue;
+        }
+        for (const JointVector& q : lifting.trajectory.points) {
+          clear = clear && ClearOfPushed(planner, q, at_end, options.link_radius, options.palm_clearance);
+        }
+        if (!clear) {
+          reason = "lifting: the palm or the arm would touch the object";
+          continue;
+        }
+        plan.ok = true;
+        plan.reason.clear();
+        plan.pitch = pitch;
+        plan.offset = offset;
+        plan.sweep = sweep;
+        plan.push_height = z;
+        plan.expected = expected;
+        plan.expected_distance = (expected.center.head<2>() - table.center).norm();
+        plan.q_above = q_above;
+        plan.q_start = q_start;
+        plan.q_end = q_end;
+        plan.q_back = q_back;
+        plan.q_lifted = lifting.trajectory.points.back();
+        plan.lowering = lowering.trajectory;
+        plan.sweeping = TurnJ1(q_start, sweep, options.sweep_speed, m);
+        plan.backing = TurnJ1(q_end, -sign * options.back_off, options.sweep_speed, m);
+        plan.lifting = lifting.trajectory;
+        return plan;
+      }
+    }
+  }
+  plan.reason = "no feasible nudge (" + reason + ")";
+  return plan;
+}
+
+NudgePlan ChooseNudge(const ObjectEstimate& object, std::span<const ObjectEstimate> others, const TableEstimate& table,
+                      const ArmMotionPlanner& planner, const JointVector& current, const NudgeOptions& options,
+                      const GraspOptions& grasp, const DockOptions& dock) {
+  const Eigen::Vector2d d = object.center.head<2>() - table.center;
+  const double own = std::atan2(d.y(), d.x());
+  const int n = static_cast<int>(std::floor(options.bearing_search / options.bearing_step + 1e-9));
+  NudgePlan first;
+  for (int i = 0; i <= 2 * n; ++i) {
+    const int step = (i + 1) / 2 * (i % 2 == 1 ? 1 : -1);
+    const double bearing = WrapAngle(own + step * options.bearing_step);
+    NudgePlan plan = PlanNudge(object, others, table, NudgeDockPose(table, bearing, options), planner, current,
+                               options, grasp, dock);
+    if (plan.ok) return plan;
+    if (i == 0) first = std::move(plan);
+  }
+  return first;
+}
+
+std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to_above) {
+  const auto trajectory = [](std::string name, const JointTrajectory& t) {
+    ArmStep s;
+    s.kind = ArmStep::Kind::kTrajectory;
+    s.name = std::move(name);
+    s.trajectory = t;
+    return s;
+  };
+  ArmStep open;
+  open.kind = ArmStep::Kind::kGripper;
+  open.name = "open";
+  open.close = false;
+  return {open,
+          trajectory("to above the object", to_above),
+          trajectory("lower beside", plan.lowering),
+          trajectory("sweep", plan.sweeping),
+          trajectory("back off", plan.backing),
+          trajectory("lift", plan.lifting)};
+}
+
+}  // namespace youbot::autonomy::manipulation

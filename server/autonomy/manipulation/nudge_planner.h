@@ -1,0 +1,134 @@
+// Nudge: sliding a standing object that is out of the arm's reach (near a table's centre)
+// outwards, into reach, by sweeping the open gripper around the j1 axis.
+//
+// From the side-on grasp dock the j1 axis is 0.62 m from the table centre and the grasp
+// centre reaches at most ~0.5 m at table height, so objects within ~0.12 m of the centre
+// cannot be picked. Docked front-on instead (the base's front `dock_gap` from the rim), the
+// j1 axis is ~0.55 m from the centre and the gripper, held nearly horizontal, reaches the
+// object. The nudge (PlanNudge):
+//   1. The open gripper (fingers closing across the arm plane, pitch between min_pitch and
+//      max_pitch) is lowered straight down over the object so the object stands between the
+//      pads ("caged"), the pads' lowest point `tip_clearance` above the table (a low push
+//      does not tip the object: a 5 cm object tips when pushed higher than about half its
+//      width over the friction coefficient), the object's centre `offset` beyond the grasp
+//      centre so the palm stays clear of it.
+//   2. j1 alone sweeps by `sweep`: the trailing pad pushes the object along a circle about
+//      the j1 axis. Circle points move away from the table centre as j1 turns
+//      (d^2 = D^2 + R^2 - 2 D R cos(phi)); the sweep ends once the object's predicted centre
+//      is `min_final_distance` from the table centre.
+//   3. j1 turns back by `back_off` (the pad leaves the object), the gripper rises straight up.
+// Checked: IK within limits for every pose, the arm's collision model (arm_motion.h)
+// against the robot, the table and every other object (boxes) in every pose of the
+// lowering and of the sweep, the palm and the links clear of the pushed object, the
+// object's predicted path (`min_clearance` from every other object's footprint, on the
+// table with `rim_margin`), and, when check_graspable, that PlanGrasp succeeds for the
+// predicted end pose from its side-on dock. Only standing objects are nudged.
+// ChooseNudge searches the dock bearing (front-on dock poses around the object's bearing)
+// and returns the first plan that works, nearest the object's own bearing first.
+#ifndef YOUBOT_SERVER_AUTONOMY_MANIPULATION_NUDGE_PLANNER_H_
+#define YOUBOT_SERVER_AUTONOMY_MANIPULATION_NUDGE_PLANNER_H_
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "server/autonomy/manipulation/arm_kinematics.h"
+#include "server/autonomy/manipulation/arm_motion.h"
+#include "server/autonomy/manipulation/arm_sequence.h"
+#include "server/autonomy/manipulation/grasp_planner.h"
+#include "server/autonomy/perception/object_estimator.h"
+
+namespace youbot::autonomy::manipulation {
+
+struct NudgeOptions {
+  double dock_gap = 0.03;            // m, base front to the table rim (front-on dock)
+  double base_front = 0.285;         // m, base centre to its front
+  double bearing_search = 0.8;       // rad either side of the object's bearing (ChooseNudge)
+  double bearing_step = 0.02;        // rad
+  double min_pitch = 1.75;           // rad (100 deg) of the gripper axis from straight up
+  double max_pitch = 2.1;            // rad (120 deg)
+  double pitch_step = 0.087;         // rad (5 deg)
+  double tip_clearance = 0.012;      // m, lowest point of the pads above the table top
+  double min_offset = 0.0;           // m, object centre beyond the grasp centre (radially)
+  double max_offset = 0.02;          // m
+  double offset_step = 0.005;        // m
+  double cage_clearance = 0.004;     // m each side between the object and the open pads when lowering
+  double palm_clearance = 0.004;     // m, palm and links from the pushed object
+  // m, link radius near the pushed object: the wrist motor's (sim/models/youbot.xml); the
+  // motion planner's spheres (link_radius 0.035) stay in use against everything else.
+  double link_radius = 0.028;
+  double approach_height = 0.08;     // m, lowered from this much above the push height
+  double approach_in = 0.06;         // m, or brought in radially from this much nearer the robot
+  double approach_rise = 0.01;       // m above the push height
+  double lift_height = 0.08;         // m, raised after the push
+  double back_off = 0.03;            // rad of j1 back after the push (the pad leaves the object)
+  double min_final_distance = 0.19;  // m, object centre from the table centre at the end
+  double rim_margin = 0.08;          // m, object outline from the rim, all along its path
+  double max_sweep = 0.8;            // rad of j1
+  // rad of j1 added to the sweep: the object turns less than the pad's geometry predicts
+  // (nudge_physics_test, the default house's easy table: 2.2 deg less without it).
+  double sweep_extra = 0.05;
+  double sweep_step = 0.01;          // rad between checks
+  double sweep_speed = 0.12;         // rad/s of j1 while pushing (mean)
+  double min_clearance = 0.04;       // m, pushed object's footprint from every other one's
+  double object_margin = 0.01;       // m the other objects are inflated by for the arm check
+  double object_half = 0.025;        // m, half the object's base (50 mm)
+  double pad_inner = 0.041;          // m, arm plane to an open pad's inner face
+  bool check_graspable = true;       // the predicted end pose must have a grasp plan
+};
+
+struct NudgePlan {
+  bool ok = false;
+  std::string reason;                     // why not, when !ok
+  Eigen::Vector3d base_pose = Eigen::Vector3d::Zero();  // map frame (the pose planned from)
+  double pitch = 0.0;                     // rad, gripper pitch while pushing
+  double offset = 0.0;                    // m, object centre beyond the grasp centre
+  double sweep = 0.0;                     // rad of j1, signed
+  double push_height = 0.0;               // m, grasp centre above the floor
+  perception::ObjectEstimate expected;    // the object's predicted estimate afterwards (map frame)
+  double expected_distance = 0.0;         // m, its centre from the table centre
+  JointVector q_above{}, q_start{}, q_end{}, q_back{}, q_lifted{};
+  JointTrajectory lowering;               // above -> start (beside the object, pads around it)
+  JointTrajectory sweeping;               // start -> end (j1 only)
+  JointTrajectory backing;                // end -> back (j1 only)
+  JointTrajectory lifting;                // back -> lifted (straight up)
+};
+
+// JSON (absent fields keep their defaults; LoadOptions in server/autonomy/perception/options_json.h
+// rejects unknown ones).
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeOptions, dock_gap, base_front, bearing_search, bearing_step,
+                                                min_pitch, max_pitch, pitch_step, tip_clearance, min_offset,
+                                                max_offset, offset_step, cage_clearance, palm_clearance, link_radius,
+                                                approach_height, approach_in, approach_rise, lift_height, back_off, min_final_distance,
+                                                rim_margin, max_sweep, sweep_extra, sweep_step, sweep_speed, min_clearance,
+                                                object_margin, object_half, pad_inner, check_graspable)
+
+// The base pose (x, y, yaw; map frame) facing the table centre from `bearing`, its front
+// dock_gap from the rim.
+Eigen::Vector3d NudgeDockPose(const TableEstimate& table, double bearing, const NudgeOptions& options = {});
+
+// Plans a nudge of `object` (map frame) from the base at `base_pose` (map frame), the arm
+// at `current`. `others` are the other objects on the table (map frame).
+NudgePlan PlanNudge(const perception::ObjectEstimate& object, std::span<const perception::ObjectEstimate> others,
+                    const TableEstimate& table, const Eigen::Vector3d& base_pose, const ArmMotionPlanner& planner,
+                    const JointVector& current, const NudgeOptions& options = {},
+                    const GraspOptions& grasp = {}, const DockOptions& dock = {});
+
+// Searches the front-on dock bearing (nearest the object's own first) and returns the first
+// feasible nudge, planned from NudgeDockPose(table, bearing); the reason of the object's own
+// bearing when none is.
+NudgePlan ChooseNudge(const perception::ObjectEstimate& object, std::span<const perception::ObjectEstimate> others,
+                      const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
+                      const NudgeOptions& options = {}, const GraspOptions& grasp = {},
+                      const DockOptions& dock = {});
+
+// Open, joint move to above the object (`to_above`, e.g. planner.JointMove(now, q_above)),
+// lower, sweep, back off, lift.
+std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to_above);
+
+}  // namespace youbot::autonomy::manipulation
+
+#endif  // YOUBOT_SERVER_AUTONOMY_MANIPULATION_NUDGE_PLANNER_H_
