@@ -26,3 +26,10 @@ if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
   target_link_libraries(nudge_physics_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
   gtest_discover_tests(nudge_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
 endif()
+
+# The default house's hard table: per object what the planner can do, and runs of it.
+if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
+  add_executable(hard_table_physics_test hard_table_physics_test.cc)
+  target_link_libraries(hard_table_physics_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
+  gtest_discover_tests(hard_table_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
+endif()

@@ -5,12 +5,8 @@
 // RobotIO is used: the nudge steps run through SimRobotIO. The truth must show the object
 // moved into graspable range, standing, still on the table, nothing else disturbed; then,
 // from the side-on grasp dock, the pick must succeed.
-#include <mujoco/mujoco.h>
-
 #include <cmath>
 #include <cstdio>
-#include <memory>
-#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -19,104 +15,14 @@
 #include "server/autonomy/manipulation/arm_sequence.h"
 #include "server/autonomy/manipulation/grasp_planner.h"
 #include "server/autonomy/manipulation/nudge_planner.h"
-#include "sim/scenario/scenario.h"
-#include "sim/sim_robot_io.h"
-#include "sim/world/world.h"
+#include "tests/integration/physics/nudge_test_fixture.h"
 
 namespace youbot::autonomy::manipulation {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-class NudgePhysicsTest : public ::testing::Test {
+class NudgePhysicsTest : public TableFixture {
  protected:
-  void SetUp() override {
-    const sim::ScenarioResult r = sim::LoadScenarioFile(sim::DefaultScenarioPath());
-    ASSERT_TRUE(r.scenario) << r.error;
-    scenario_ = *r.scenario;
-    std::string error;
-    world_ = sim::World::Create(scenario_, &error);
-    ASSERT_TRUE(world_) << error;
-    io_ = std::make_unique<sim::SimRobotIO>(*world_);
-    for (const sim::Table& t : scenario_.tables) {
-      if (t.kind == sim::TableKind::kEasy) {
-        table_ = {t.center, t.radius, t.height};
-        table_name_ = t.name;
-      }
-    }
-    ASSERT_FALSE(table_name_.empty());
-  }
-
-  // Moves the base to `pose` (world frame) at rest, as a test fixture may.
-  void Teleport(const Eigen::Vector3d& pose) {
-    const mjModel* m = world_->model();
-    mjData* d = world_->mutable_data();
-    const char* joints[3] = {"base_x", "base_y", "base_yaw"};
-    for (int i = 0; i < 3; ++i) {
-      const int j = mj_name2id(m, mjOBJ_JOINT, joints[i]);
-      ASSERT_GE(j, 0);
-      d->qpos[m->jnt_qposadr[j]] = pose[i];
-      d->qvel[m->jnt_dofadr[j]] = 0.0;
-    }
-    mj_forward(m, d);
-  }
-
-  void Settle(int ticks) {
-    for (int i = 0; i < ticks; ++i) {
-      io_->Tick();
-      io_->StepControlPeriod();
-    }
-  }
-
-  // Runs ticks until the sequence ends (bounded).
-  SequenceState Run(ArmSequence* seq, double max_seconds) {
-    const int ticks = static_cast<int>(max_seconds / sim::World::kControlPeriod);
-    for (int i = 0; i < ticks && seq->state() == SequenceState::kRunning; ++i) {
-      const SensorFrame& s = io_->Tick();
-      CommandFrame c;
-      seq->Tick(s, &c);
-      io_->Command(c);
-      io_->StepControlPeriod();
-    }
-    return seq->state();
-  }
-
-  perception::ObjectEstimate Estimate(const sim::ObjectTruth& o) const {
-    perception::ObjectEstimate e;
-    e.center = o.position;
-    e.centroid = o.position;
-    e.height = e.length = o.size.z();
-    e.shape = o.shape == sim::ObjectShape::kCylinder ? perception::ObjectShape::kCylinder : perception::ObjectShape::kBox;
-    const Eigen::Matrix3d r = o.orientation.toRotationMatrix();
-    e.yaw = std::remainder(std::atan2(r(1, 0), r(0, 0)), kPi / 2);
-    return e;
-  }
-
-  // Estimates of every object on the easy table; `index` gets the one nearest the centre.
-  std::vector<perception::ObjectEstimate> TableEstimates(std::vector<int>* indices) const {
-    std::vector<perception::ObjectEstimate> out;
-    const sim::GroundTruth truth = world_->Truth();
-    for (size_t i = 0; i < truth.objects.size(); ++i) {
-      if (truth.objects[i].on_table != table_name_) continue;
-      out.push_back(Estimate(truth.objects[i]));
-      indices->push_back(static_cast<int>(i));
-    }
-    return out;
-  }
-
-  ArmWorld WorldAt(const Eigen::Vector3d& base) const {
-    ArmWorld w;
-    w.robot = RobotBody();
-    w.tables.push_back({MapToBase(base, {table_.center.x(), table_.center.y(), 0}).head<2>(), table_.radius,
-                        table_.height});
-    return w;
-  }
-
-  sim::Scenario scenario_;
-  std::unique_ptr<sim::World> world_;
-  std::unique_ptr<sim::SimRobotIO> io_;
-  TableEstimate table_;
-  std::string table_name_;
+  void SetUp() override { LoadDefaultHouse(sim::TableKind::kEasy); }
 };
 
 TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
@@ -199,7 +105,7 @@ TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
   }
 
   // Now graspable from its side-on dock, and the pick holds it.
-  const perception::ObjectEstimate now_estimate = Estimate(pushed);
+  const perception::ObjectEstimate now_estimate = Estimate(pushed, table_.height);
   const Eigen::Vector3d grasp_dock = DockPose(table_, DockBearing(table_, now_estimate));
   Teleport(grasp_dock);
   Settle(5);
