@@ -8,7 +8,7 @@ DEB_PACKAGES := \
   build-essential cmake pkg-config git bzip2 \
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler grpc-proto \
   libmujoco-dev libeigen3-dev libopencv-imgproc-dev libopencv-imgcodecs-dev \
-  nlohmann-json3-dev libboost-dev libgtest-dev libgmock-dev \
+  nlohmann-json3-dev libboost-dev libssl-dev libgtest-dev libgmock-dev \
   clang libclang-rt-14-dev \
   python3 python3-grpcio python3-grpc-tools python3-numpy python3-tqdm \
   chromium

@@ -3,7 +3,7 @@
 // progress until it ends. Uses @grpc/grpc-js and loads the .proto files at run time with
 // @grpc/proto-loader, so nothing is generated ahead of time.
 //
-//   node youbot_example.js [--target host:port] [--token T]
+//   node youbot_example.js [--target host:port] [--token T] [--tls-ca FILE | --tls]
 //                          [--mission explore|scripted_drive] [--max-duration S]
 //                          [--speed-scale X] [--timeout S] [--proto-dir DIR]
 //
@@ -11,6 +11,7 @@
 // 2 bad command-line arguments.
 'use strict';
 
+const fs = require('node:fs');
 const path = require('node:path');
 const { parseArgs } = require('node:util');
 const grpc = require('@grpc/grpc-js');
@@ -19,6 +20,9 @@ const protoLoader = require('@grpc/proto-loader');
 const USAGE = `usage: node youbot_example.js [options]
   --target HOST:PORT   server address (default 127.0.0.1:50051)
   --token TOKEN        bearer token, when the server was started with --token
+  --tls-ca FILE        TLS, trusting the PEM certificate(s) in FILE (a server started with
+                       --tls-cert/--tls-key); default: $YOUBOT_TLS_CA when set
+  --tls                TLS, trusting the system's root certificates
   --mission KIND       explore (default) or scripted_drive (forward, sideways, turn)
   --max-duration S     explore: sim-time limit, 0 = none (default 0)
   --speed-scale X      scripted_drive: scale of every segment's speed, (0, 1] (default 1)
@@ -42,6 +46,8 @@ function parseCommandLine(argv) {
     options: {
       target: { type: 'string', default: '127.0.0.1:50051' },
       token: { type: 'string', default: '' },
+      'tls-ca': { type: 'string', default: process.env.YOUBOT_TLS_CA || '' },
+      tls: { type: 'boolean', default: false },
       mission: { type: 'string', default: 'explore' },
       'max-duration': { type: 'string', default: '0' },
       'speed-scale': { type: 'string', default: '1' },
@@ -61,10 +67,23 @@ function parseCommandLine(argv) {
   }
   const speedScale = number('speed-scale');
   if (speedScale <= 0 || speedScale > 1) throw new Error('--speed-scale must be in (0, 1]');
+  let tlsCa = null;
+  if (values['tls-ca']) {
+    try {
+      tlsCa = fs.readFileSync(values['tls-ca']);
+    } catch (error) {
+      throw new Error(`--tls-ca: cannot read ${values['tls-ca']}: ${error.message}`);
+    }
+    if (!tlsCa.includes('-----BEGIN CERTIFICATE-----')) {
+      throw new Error(`--tls-ca: ${values['tls-ca']} holds no PEM certificate`);
+    }
+  }
   return {
     help: values.help,
     target: values.target,
     token: values.token,
+    tls: values.tls || tlsCa !== null,
+    tlsCa,
     mission: values.mission,
     maxDuration: number('max-duration'),
     speedScale,
@@ -138,7 +157,10 @@ function watch(missions, id, session) {
 
 async function run(options) {
   const api = loadApi(options.protoDir);
-  const credentials = grpc.credentials.createInsecure();
+  // TLS with the given CA (or the system roots), else plaintext.
+  const credentials = options.tls
+    ? grpc.credentials.createSsl(options.tlsCa)
+    : grpc.credentials.createInsecure();
   const robot = new api.RobotService(options.target, credentials);
   const missions = new api.MissionService(options.target, credentials);
   const cancelers = [];

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   if (app.http_port() > 0) {
     std::string host = flags.config.bind;
     if (host.find(':') != std::string::npos) host = "[" + host + "]";
-    std::cout << "Dashboard: http://" << host << ":" << app.http_port() << "/\n";
+    std::cout << "Dashboard: " << (flags.config.tls_cert_pem.empty() ? "http" : "https") << "://" << host << ":" << app.http_port() << "/\n";
   }
   std::cout << std::flush;
 

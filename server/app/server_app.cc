@@ -58,6 +58,8 @@ bool ServerApp::Start(std::string* error) {
     dash.web_root = config_.web_root;
     dash.proto_root = config_.proto_root;
     dash.token = config_.token;
+    dash.tls_cert_pem = config_.tls_cert_pem;  // the same pair as gRPC: HTTPS and WSS
+    dash.tls_key_pem = config_.tls_key_pem;
     dash.default_scenario_path = config_.default_scenario_path;
     dashboard_ = std::make_unique<dashboard::Dashboard>(*runner_, hub_, missions_, dash);
     if (!dashboard_->Start(error)) {

@@ -7,9 +7,12 @@
 #include <thread>
 #include <vector>
 
+#include <pthread.h>
+
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
 #include <boost/beast/websocket.hpp>
 #include <google/protobuf/util/json_util.h>
 
@@ -25,9 +28,12 @@ namespace beast = boost::beast;
 namespace http = beast::http;
 namespace websocket = beast::websocket;
 namespace net = boost::asio;
+namespace ssl = boost::asio::ssl;
 using tcp = net::ip::tcp;
 using Clock = std::chrono::steady_clock;
 using Frame = std::shared_ptr<const std::string>;
+using PlainStream = beast::tcp_stream;
+using TlsStream = beast::ssl_stream<beast::tcp_stream>;
 
 enum SlotKind { kScene, kHistory, kStatus, kMission, kState, kPoses, kNumSlots };
 constexpr size_t kMaxQueuedEvents = 32;
@@ -38,6 +44,7 @@ constexpr auto kHttpTimeout = std::chrono::seconds(30);
 constexpr auto kPollPeriod = std::chrono::milliseconds(5);  // how often the Hub is looked at
 constexpr size_t kHistoryMissions = 20;
 constexpr int kSendBuffer = 256 * 1024;  // bytes; a full map frame is about 100 KB
+constexpr char kIoThreadName[] = "yb-dashboard";
 
 // The map as a viewer may get it: the full snapshot, and the changed tiles against the
 // version before (when the grid kept its shape). A viewer gets the tiles only when it
@@ -79,21 +86,36 @@ std::string_view PathOf(std::string_view target) {
 
 }  // namespace
 
-class WsSession;
+// What the gateway needs of a /ws viewer, whatever its transport (plain TCP or TLS).
+class Viewer {
+ public:
+  virtual ~Viewer() = default;
+  virtual void Offer(SlotKind kind, const Frame& frame) = 0;
+  virtual void OfferMap(const MapOffer& map) = 0;
+  virtual void ClearMap() = 0;
+  virtual void OfferEvent(const Frame& frame) = 0;
+  virtual void OfferReply(const Frame& frame) = 0;
+  virtual bool Stalled(Clock::time_point now) const = 0;
+  virtual bool closed() const = 0;
+  virtual void Drop() = 0;
+};
 
 struct Dashboard::Impl {
   Impl(SimRunner& r, Hub& h, MissionRunner& m, DashboardOptions o)
       : runner(r), hub(h), missions(m), opt(std::move(o)),
         commands(r, m, TokenAuth(opt.token), opt.default_scenario_path) {}
 
+  bool tls() const { return tls_context.has_value(); }
+  bool LoadTls(std::string* error);
   void DoAccept();
   void Tick();
   void Offer(SlotKind kind, const Frame& frame);
   void OfferMap(const std::shared_ptr<const v1::MapSnapshot>& map);
   Frame HistoryFrame();
+  void OfferEvents(const std::vector<v1::ServerEvent>& events);
   size_t ViewerCount();
-  void AddViewer(const std::shared_ptr<WsSession>& s) { viewers.push_back(s); }
-  void InitialFrames(WsSession& s);
+  void AddViewer(const std::shared_ptr<Viewer>& s) { viewers.push_back(s); }
+  void InitialFrames(Viewer& s);
   std::string StatusJson();
 
   SimRunner& runner;
@@ -102,6 +124,7 @@ struct Dashboard::Impl {
   const DashboardOptions opt;
   CommandHandler commands;
 
+  std::optional<ssl::context> tls_context;  // set when the dashboard serves HTTPS/WSS
   net::io_context ioc{1};
   tcp::acceptor acceptor{ioc};
   net::steady_timer timer{ioc};
@@ -111,21 +134,25 @@ struct Dashboard::Impl {
   bool stopped = false;
 
   // io thread only
-  std::vector<std::weak_ptr<WsSession>> viewers;
+  std::vector<std::weak_ptr<Viewer>> viewers;
   std::array<Frame, kNumSlots> latest{};
   MapOffer latest_map;
   std::shared_ptr<const v1::MapSnapshot> prev_map;
   History history;
+  ActivityEvents activity;
+  double sim_time = 0;  // of the last state forwarded
   uint64_t scene_v = 0, status_v = 0, map_v = 0, state_v = 0, poses_v = 0, mission_v = 0;
   uint64_t event_seq = 0;
   Clock::time_point last_status{}, last_state{}, last_poses{};
 };
 
-// One /ws viewer. Lives on the io thread; owned by its pending async operations.
-class WsSession : public std::enable_shared_from_this<WsSession> {
+// One /ws viewer over Stream (PlainStream or TlsStream, already handshaken). Lives on
+// the io thread; owned by its pending async operations.
+template <class Stream>
+class WsSession : public Viewer, public std::enable_shared_from_this<WsSession<Stream>> {
  public:
-  WsSession(tcp::socket&& socket, Dashboard::Impl& impl)
-      : ws_(std::move(socket)), impl_(impl), hub_(impl.hub) {}
+  WsSession(Stream&& stream, Dashboard::Impl& impl)
+      : ws_(std::move(stream)), impl_(impl), hub_(impl.hub) {}
   ~WsSession() {
     if (counted_) hub_.viewers.fetch_sub(1);
   }
@@ -140,41 +167,44 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     ws_.set_option(websocket::stream_base::decorator(
         [](websocket::response_type& res) { res.set(http::field::server, "youbot-server"); }));
     ws_.read_message_max(impl_.opt.max_ws_message);
-    ws_.async_accept(req_, beast::bind_front_handler(&WsSession::OnAccept, shared_from_this()));
+    // One WebSocket frame per message: the shared bytes go out in one gather write
+    // instead of one write per 4 KiB fragment (a map frame was 25 writes per viewer).
+    ws_.auto_fragment(false);
+    ws_.async_accept(req_, beast::bind_front_handler(&WsSession::OnAccept, this->shared_from_this()));
   }
 
-  void Offer(SlotKind kind, const Frame& frame) {
+  void Offer(SlotKind kind, const Frame& frame) override {
     if (closed_ || !frame) return;
     slots_[kind] = frame;
     Kick();
   }
-  void OfferMap(const MapOffer& map) {
+  void OfferMap(const MapOffer& map) override {
     if (closed_ || !map.full) return;
     map_ = map;
     Kick();
   }
   // A new world has no map yet: drop a pending one of the old world.
-  void ClearMap() {
+  void ClearMap() override {
     map_ = {};
     sent_map_version_ = 0;
   }
-  void OfferEvent(const Frame& frame) {
+  void OfferEvent(const Frame& frame) override {
     if (closed_) return;
     events_.push_back(frame);
     while (events_.size() > kMaxQueuedEvents) events_.pop_front();
     Kick();
   }
-  void OfferReply(const Frame& frame) {
+  void OfferReply(const Frame& frame) override {
     if (closed_) return;
     replies_.push_back(frame);
     while (replies_.size() > kMaxQueuedReplies) replies_.pop_front();
     Kick();
   }
-  bool Stalled(Clock::time_point now) const {
+  bool Stalled(Clock::time_point now) const override {
     return writing_ && now - write_started_ > impl_.opt.stall_timeout;
   }
-  bool closed() const { return closed_; }
-  void Drop() {
+  bool closed() const override { return closed_; }
+  void Drop() override {
     if (closed_) return;
     closed_ = true;
     beast::error_code ec;
@@ -187,7 +217,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     if (ec) return;  // Beast already answered a malformed upgrade with 400
     counted_ = true;
     hub_.viewers.fetch_add(1);
-    impl_.AddViewer(shared_from_this());
+    impl_.AddViewer(this->shared_from_this());
     impl_.InitialFrames(*this);
     DoRead();
   }
@@ -227,7 +257,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     write_started_ = Clock::now();
     ws_.binary(true);
     ws_.async_write(net::buffer(*in_flight_),
-                    beast::bind_front_handler(&WsSession::OnWrite, shared_from_this()));
+                    beast::bind_front_handler(&WsSession::OnWrite, this->shared_from_this()));
   }
 
   void OnWrite(beast::error_code ec, size_t) {
@@ -241,7 +271,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   void DoRead() {
-    ws_.async_read(rbuf_, beast::bind_front_handler(&WsSession::OnRead, shared_from_this()));
+    ws_.async_read(rbuf_, beast::bind_front_handler(&WsSession::OnRead, this->shared_from_this()));
   }
 
   void OnRead(beast::error_code ec, size_t) {
@@ -259,7 +289,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
             "too many commands in flight; wait for their replies");
     } else {
       ++pending_commands_;
-      std::weak_ptr<WsSession> weak = shared_from_this();
+      std::weak_ptr<WsSession> weak = this->shared_from_this();
       Dashboard::Impl* impl = &impl_;
       net::post(impl_.workers, [impl, weak, text = std::move(text)] {
         v1::CommandReply reply = impl->commands.Execute(text);
@@ -285,7 +315,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }));
   }
 
-  websocket::stream<beast::tcp_stream> ws_;
+  websocket::stream<Stream> ws_;
   Dashboard::Impl& impl_;
   Hub& hub_;
   http::request<http::string_body> req_;
@@ -302,22 +332,38 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   Clock::time_point write_started_{};
 };
 
-// One HTTP connection: static files, /api/status, or the upgrade to a WsSession.
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+// One HTTP connection over Stream: static files, /api/status, or the upgrade to a
+// WsSession. Over TLS the handshake comes first (bounded by the HTTP timeout).
+template <class Stream>
+class HttpSession : public std::enable_shared_from_this<HttpSession<Stream>> {
  public:
   HttpSession(tcp::socket&& socket, Dashboard::Impl& impl)
+    requires std::is_same_v<Stream, PlainStream>
       : stream_(std::move(socket)), impl_(impl) {}
+  HttpSession(tcp::socket&& socket, ssl::context& context, Dashboard::Impl& impl)
+    requires std::is_same_v<Stream, TlsStream>
+      : stream_(std::move(socket), context), impl_(impl) {}
 
-  void Run() { DoRead(); }
+  void Run() {
+    if constexpr (std::is_same_v<Stream, TlsStream>) {
+      beast::get_lowest_layer(stream_).expires_after(kHttpTimeout);
+      stream_.async_handshake(ssl::stream_base::server,
+                              [self = this->shared_from_this()](beast::error_code ec) {
+                                if (!ec) self->DoRead();  // a failed handshake just drops
+                              });
+    } else {
+      DoRead();
+    }
+  }
 
  private:
   void DoRead() {
     parser_.emplace();
     parser_->header_limit(static_cast<uint32_t>(impl_.opt.max_header));
     parser_->body_limit(impl_.opt.max_body);
-    stream_.expires_after(kHttpTimeout);
+    beast::get_lowest_layer(stream_).expires_after(kHttpTimeout);
     http::async_read(stream_, buffer_, *parser_,
-                     beast::bind_front_handler(&HttpSession::OnRead, shared_from_this()));
+                     beast::bind_front_handler(&HttpSession::OnRead, this->shared_from_this()));
   }
 
   void OnRead(beast::error_code ec, size_t) {
@@ -338,8 +384,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       if (path != "/ws") return SendText(http::status::not_found, "no WebSocket here; use /ws\n", false);
       if (impl_.ViewerCount() >= impl_.opt.max_viewers)
         return SendText(http::status::service_unavailable, "too many viewers; retry later\n", false);
-      stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), impl_)->Run(std::move(req));
+      beast::get_lowest_layer(stream_).expires_never();
+      std::make_shared<WsSession<Stream>>(std::move(stream_), impl_)->Run(std::move(req));
       return;
     }
     Handle(std::move(req), path);
@@ -405,18 +451,23 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res.prepare_payload();
     auto sp = std::make_shared<http::response<Body>>(std::move(res));
     http::async_write(stream_, *sp,
-                      [self = shared_from_this(), sp](beast::error_code ec, size_t) {
+                      [self = this->shared_from_this(), sp](beast::error_code ec, size_t) {
                         if (ec || sp->need_eof()) return self->Close();
                         self->DoRead();
                       });
   }
 
   void Close() {
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    if constexpr (std::is_same_v<Stream, TlsStream>) {
+      beast::get_lowest_layer(stream_).expires_after(std::chrono::seconds(5));
+      stream_.async_shutdown([self = this->shared_from_this()](beast::error_code) {});
+    } else {
+      beast::error_code ec;
+      stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    }
   }
 
-  beast::tcp_stream stream_;
+  Stream stream_;
   Dashboard::Impl& impl_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
@@ -426,9 +477,43 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 void Dashboard::Impl::DoAccept() {
   acceptor.async_accept(ioc, [this](beast::error_code ec, tcp::socket socket) {
     if (stopped) return;
-    if (!ec) std::make_shared<HttpSession>(std::move(socket), *this)->Run();
+    if (!ec) {
+      if (tls_context)
+        std::make_shared<HttpSession<TlsStream>>(std::move(socket), *tls_context, *this)->Run();
+      else
+        std::make_shared<HttpSession<PlainStream>>(std::move(socket), *this)->Run();
+    }
     DoAccept();
   });
+}
+
+bool Dashboard::Impl::LoadTls(std::string* error) {
+  if (opt.tls_cert_pem.empty() && opt.tls_key_pem.empty()) return true;
+  if (opt.tls_cert_pem.empty() || opt.tls_key_pem.empty()) {
+    *error = "the dashboard's TLS needs both a certificate and a key (--tls-cert, --tls-key)";
+    return false;
+  }
+  tls_context.emplace(ssl::context::tls_server);
+  beast::error_code ec;
+  tls_context->set_options(ssl::context::default_workarounds | ssl::context::no_sslv2 |
+                               ssl::context::no_sslv3 | ssl::context::no_tlsv1 |
+                               ssl::context::no_tlsv1_1 | ssl::context::single_dh_use,
+                           ec);
+  if (!ec) tls_context->use_certificate_chain(net::buffer(opt.tls_cert_pem), ec);
+  if (ec) {
+    *error = "dashboard TLS: --tls-cert is not a usable certificate chain: " + ec.message();
+    return false;
+  }
+  tls_context->use_private_key(net::buffer(opt.tls_key_pem), ssl::context::pem, ec);
+  if (ec) {
+    *error = "dashboard TLS: --tls-key is not a usable private key: " + ec.message();
+    return false;
+  }
+  if (SSL_CTX_check_private_key(tls_context->native_handle()) != 1) {
+    *error = "dashboard TLS: the --tls-key does not match the --tls-cert";
+    return false;
+  }
+  return true;
 }
 
 size_t Dashboard::Impl::ViewerCount() {
@@ -476,7 +561,16 @@ Frame Dashboard::Impl::HistoryFrame() {
   });
 }
 
-void Dashboard::Impl::InitialFrames(WsSession& s) {
+// Each event is encoded once; every viewer queues the same bytes.
+void Dashboard::Impl::OfferEvents(const std::vector<v1::ServerEvent>& events) {
+  for (const auto& ev : events) {
+    Frame frame = MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_event() = ev; });
+    for (const auto& w : viewers)
+      if (auto s = w.lock()) s->OfferEvent(frame);
+  }
+}
+
+void Dashboard::Impl::InitialFrames(Viewer& s) {
   for (int k = 0; k < kNumSlots; ++k) s.Offer(static_cast<SlotKind>(k), latest[k]);
   s.Offer(kHistory, HistoryFrame());
   s.OfferMap(latest_map);  // the full grid: a new viewer has no version yet
@@ -513,7 +607,7 @@ void Dashboard::Impl::Tick() {
   if (stopped) return;
   const auto now = Clock::now();
   viewers.erase(std::remove_if(viewers.begin(), viewers.end(),
-                               [&](const std::weak_ptr<WsSession>& w) {
+                               [&](const std::weak_ptr<Viewer>& w) {
                                  auto s = w.lock();
                                  if (!s || s->closed()) return true;
                                  if (s->Stalled(now)) {
@@ -528,6 +622,7 @@ void Dashboard::Impl::Tick() {
     scene_v = v;
     if (scene) {
       history.OnScene(*scene);
+      activity.OnScene(*scene);
       Offer(kScene, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_scene() = *scene; }));
     }
   }
@@ -535,6 +630,7 @@ void Dashboard::Impl::Tick() {
     map_v = v;
     if (map) history.OnMap(*map, FreeArea(map->grid()));
     OfferMap(map);
+    if (map) OfferEvents(activity.OnMap(*map));
   }
   // Poses and state go out as soon as the sim publishes them, at most once per
   // frame_period and state_period (at speed 0 the sim publishes states far faster than a
@@ -545,7 +641,9 @@ void Dashboard::Impl::Tick() {
       last_state = now;
       if (state) {
         history.OnState(*state);
+        sim_time = state->sim_time();
         Offer(kState, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_state() = *state; }));
+        OfferEvents(activity.OnState(*state));
       }
     }
   }
@@ -571,14 +669,12 @@ void Dashboard::Impl::Tick() {
   }
   if (const uint64_t v = missions.version(); v != mission_v) {
     mission_v = v;
-    if (auto m = missions.Latest())
+    if (auto m = missions.Latest()) {
       Offer(kMission, MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_mission() = *m; }));
+      OfferEvents(activity.OnMission(*m, sim_time));
+    }
   }
-  for (const auto& ev : hub.EventsSince(event_seq, &event_seq)) {
-    Frame frame = MakeFrame([&](v1::DashboardFrame& f) { *f.mutable_event() = ev; });
-    for (const auto& w : viewers)
-      if (auto s = w.lock()) s->OfferEvent(frame);
-  }
+  OfferEvents(hub.EventsSince(event_seq, &event_seq));
   timer.expires_after(std::min<Clock::duration>(kPollPeriod, opt.frame_period));
   timer.async_wait([this](beast::error_code ec) {
     if (!ec) Tick();
@@ -591,9 +687,11 @@ Dashboard::Dashboard(SimRunner& runner, Hub& hub, MissionRunner& missions, Dashb
 Dashboard::~Dashboard() { Stop(); }
 
 int Dashboard::port() const { return impl_->port; }
+bool Dashboard::tls() const { return impl_->tls(); }
 
 bool Dashboard::Start(std::string* error) {
   Impl& d = *impl_;
+  if (!d.LoadTls(error)) return false;
   beast::error_code ec;
   const auto address = net::ip::make_address(d.opt.bind, ec);
   if (ec) {
@@ -613,7 +711,10 @@ bool Dashboard::Start(std::string* error) {
   d.port = d.acceptor.local_endpoint().port();
   d.DoAccept();
   d.Tick();
-  d.io_thread = std::thread([&d] { d.ioc.run(); });
+  d.io_thread = std::thread([&d] {
+    pthread_setname_np(pthread_self(), kIoThreadName);  // benchmarks find its CPU time by name
+    d.ioc.run();
+  });
   return true;
 }
 

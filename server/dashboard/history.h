@@ -5,10 +5,12 @@
 #define YOUBOT_SERVER_DASHBOARD_HISTORY_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "youbot/v1/dashboard.pb.h"
+#include "youbot/v1/mission.pb.h"
 
 namespace youbot::server::dashboard {
 
@@ -40,6 +42,44 @@ class History {
   bool have_scene_ = false;
   int base_body_ = -1;
   Series trajectory_{3}, truth_{3}, coverage_{2}, tick_{2};
+};
+
+// ActivityEvents: event-log entries (ServerEvent) the gateway derives from the snapshots
+// it forwards, for what the sim does not announce itself. Fed on the io thread.
+//   - "mission": a mission's state or phase changed (id, kind, state, phase; the error of
+//     a FAILED one goes out as "error"). Phases that name a grasp step (grasp, pick, place,
+//     release, lift) also go out as "grasp", so TransferObjects' grasps are logged.
+//   - "replan": the planned path's end (the goal when valid) moved by more than
+//     kGoalMove, or a point of the new path lies more than kPathTolerance off the previous
+//     path (a new route to the same goal; following and trimming the path is no replan).
+//   - "loop_closure" (localization NONE) or "pose_correction" (GPS modes): between two
+//     states at most kMaxJumpDt of sim time apart, the estimate moved more than kJump
+//     (or kYawJump) beyond what the measured velocity explains (mid-point integration).
+//     States further apart (the gateway forwards at most 25 per wall second, so at sim
+//     speeds above about 10) are not compared.
+// A new world (OnScene with another reset count) forgets all previous snapshots.
+class ActivityEvents {
+ public:
+  static constexpr double kGoalMove = 0.10;       // m
+  static constexpr double kPathTolerance = 0.15;  // m
+  static constexpr double kJump = 0.10;           // m beyond odometry
+  static constexpr double kYawJump = 0.10;        // rad beyond odometry
+  static constexpr double kMaxJumpDt = 0.5;       // s of sim time
+
+  void OnScene(const v1::SceneModel& scene);
+  // sim_time: when the gateway saw it (a Mission carries no update time).
+  std::vector<v1::ServerEvent> OnMission(const v1::Mission& mission, double sim_time);
+  std::vector<v1::ServerEvent> OnState(const v1::RobotState& state);
+  std::vector<v1::ServerEvent> OnMap(const v1::MapSnapshot& map);
+
+ private:
+  bool have_scene_ = false;
+  uint64_t reset_count_ = 0;
+  std::string mission_id_, mission_phase_;
+  int mission_state_ = -1;
+  std::optional<v1::RobotState> last_state_;
+  std::vector<v1::Point2D> path_;
+  bool have_path_ = false;
 };
 
 // The index of the robot's base body in `names` (e.g. "base", "youbot_base",

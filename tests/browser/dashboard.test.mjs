@@ -308,12 +308,56 @@ test('E-STOP from the page stops the robot, seen through gRPC GetState', async (
   });
 });
 
-test('reload restores the map, trajectory, missions and e-stop state', async () => {
+test('event log lists mission transitions, replans and the e-stop', async () => {
+  await page.waitForFunction(() => document.querySelector('[data-testid="event-log"] li[data-kind="estop"]'),
+    null, { timeout: 10000 });
+  // The server events this page got (the last 500), as the log shows them.
+  const log = await page.evaluate(() => window.youbot.store.events.map((e) => ({ kind: e.kind, text: e.text })));
+  const of = (kind) => log.filter((e) => e.kind === kind);
+  const missions = of('mission').map((e) => e.text);
+  assert.ok(missions.some((t) => / EXPLORE RUNNING/.test(t)), `mission RUNNING logged: ${JSON.stringify(missions)}`);
+  assert.ok(missions.some((t) => / EXPLORE CANCELED/.test(t)), `mission CANCELED logged: ${JSON.stringify(missions)}`);
+  assert.ok(of('replan').length >= 1, `replans logged while exploring: ${JSON.stringify(log.slice(0, 20))}`);
+  assert.ok(of('replan').every((e) => /new path of \d+ points to \(/.test(e.text)));
+  // GPS_ALWAYS: the estimate follows odometry and the GPS, so no jump is reported.
+  assert.deepEqual(of('loop_closure').concat(of('pose_correction')), []);
+});
+
+// What the pose-error series holds: sample count, time span and the values.
+const poseErrorNow = () => page.evaluate(() => {
+  const e = window.youbot.store.poseError;
+  return { n: e.length, t0: e.length ? e[0][0] : null, t1: e.length ? e[e.length - 1][0] : null,
+    samples: e.map((x) => [x[0], x[1]]), source: window.youbot.store.alignmentSource,
+    chart: window.youbot.charts.error };
+});
+
+// The restored series spans the exploration seen before the reload, and where both have
+// a sample within 0.5 s of each other they agree within 5 cm.
+function assertPoseErrorRestored(before, after, label) {
+  assert.ok(after.n >= 5, `${label}: pose-error series restored (${after.n} samples, had ${before.n})`);
+  assert.ok(after.t0 <= before.t0 + 1.5, `${label}: restored series starts at ${after.t0} s (had ${before.t0} s)`);
+  assert.ok(after.t1 >= before.t1 - 1.5, `${label}: restored series reaches ${after.t1} s (had ${before.t1} s)`);
+  const diffs = [];
+  let j = 0;
+  for (const [t, v] of before.samples) {
+    while (j + 1 < after.samples.length && Math.abs(after.samples[j + 1][0] - t) <= Math.abs(after.samples[j][0] - t)) j++;
+    if (Math.abs(after.samples[j][0] - t) < 0.5) diffs.push(Math.abs(after.samples[j][1] - v));
+  }
+  diffs.sort((a, b) => a - b);
+  assert.ok(diffs.length >= 5, `${label}: ${diffs.length} samples to compare`);
+  const med = diffs[Math.floor(diffs.length / 2)];
+  assert.ok(med < 0.05, `${label}: restored errors differ from the live ones by ${med.toFixed(3)} m (median)`);
+}
+
+test('reload restores the map, trajectory, pose error, missions and e-stop state', async () => {
   const before = await page.evaluate(() => ({
     traj: window.youbot.store.trajectory.length,
     missions: window.youbot.store.missionList().map((m) => m.id),
     version: Number(window.youbot.lastMap.version),
   }));
+  const errBefore = await poseErrorNow();
+  assert.ok(errBefore.n > 20 && errBefore.t1 - errBefore.t0 > 5,
+    `pose error plotted live before the reload: ${errBefore.n} samples over ${errBefore.t0}..${errBefore.t1} s`);
   await page.reload();
   await page.waitForFunction(() => window.youbot && window.youbot.connected && window.youbot.lastHistory
     && window.youbot.frames.map > 0 && window.youbot.lastState, null, { timeout: 20000 });
@@ -334,6 +378,20 @@ test('reload restores the map, trajectory, missions and e-stop state', async () 
   assert.ok(after.version >= before.version, `map restored at v${after.version}`);
   assert.ok(after.area > 5, `map has ${after.area} m² known free`);
   assert.equal(after.estop, 'true', 'e-stop state shown after reload');
+  // Pose error: rebuilt from the history with the alignment this tab kept.
+  await page.waitForFunction(() => window.youbot.charts.error && window.youbot.charts.error.points > 2,
+    null, { timeout: 5000 });
+  const errKept = await poseErrorNow();
+  assert.equal(errKept.source, 'kept');
+  assertPoseErrorRestored(errBefore, errKept, 'reload');
+  // A tab that never aligned live (a new one): the alignment is fitted from the history.
+  await page.evaluate(() => sessionStorage.clear());
+  await page.reload();
+  await page.waitForFunction(() => window.youbot && window.youbot.connected && window.youbot.lastHistory
+    && window.youbot.charts.error && window.youbot.charts.error.points > 2, null, { timeout: 20000 });
+  const errFit = await poseErrorNow();
+  assert.equal(errFit.source, 'fit');
+  assertPoseErrorRestored(errBefore, errFit, 'new tab');
   await page.click('[data-testid="release-button"]');
   await pollCli(['state'], (s) => s.emergency_stopped === false, 10000, 'emergency_stopped false');
   await page.waitForFunction(() => document.querySelector('[data-testid="estop-state"]').dataset.estopped === 'false');

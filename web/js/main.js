@@ -139,7 +139,8 @@ function onFrame(buffer, text) {
     case 'mission':
       store.setMission(payload);
       hooks.lastMission = payload;
-      panel.noteMission(payload);
+      // Its transitions reach the event log as the server's "mission" events (every state
+      // and phase change, "error" for a failure), which latest-wins frames may skip.
       break;
     case 'status':
       store.status = payload;
@@ -155,7 +156,7 @@ function onFrame(buffer, text) {
     case 'event':
       store.addEvent(payload);
       hooks.lastEvent = payload;
-      panel.log(payload.kind === 'error' ? 'error' : 'info', `${payload.kind}: ${payload.text}`, payload.sim_time);
+      panel.log(payload.kind === 'error' ? 'error' : 'info', `${payload.kind}: ${payload.text}`, payload.sim_time, payload.kind);
       break;
     default:
       break;

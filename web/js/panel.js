@@ -189,9 +189,12 @@ export class Panel {
     b.classList.toggle('hidden', !text);
   }
 
-  log(level, text, simTime) {
+  // kind: the ServerEvent kind of a server event ("mission", "replan", "loop_closure",
+  // "grasp", "error", "estop", ...), kept as data-kind; page-side lines have none.
+  log(level, text, simTime, kind) {
     const li = document.createElement('li');
     li.className = level;
+    if (kind) li.dataset.kind = kind;
     const t = document.createElement('span');
     t.className = 't';
     t.textContent = simTime !== undefined ? fmtTime(simTime) : new Date().toLocaleTimeString();
@@ -218,14 +221,6 @@ export class Panel {
     }
   }
 
-  noteMission(m) {
-    const key = `${m.id}:${m.state}`;
-    if (key !== this._lastMissionKey) {
-      this._lastMissionKey = key;
-      const st = this.schema ? this.schema.enumName(this.schema.MissionState, m.state) : m.state;
-      this.log(m.error ? 'error' : 'info', `mission ${m.id} ${st}${m.error ? `: ${m.error}` : ''}`);
-    }
-  }
 
   // One line per mission, newest first: id, kind, state, and its result or error.
   _updateMissionList() {

@@ -2,9 +2,22 @@
 // map grid (full frames and changed tiles merged), and the series the plots draw
 // (trajectories, coverage, tick times, pose error), restored from the history frame on
 // connect.
+//
+// Pose error after a reload: the history carries the estimate's trajectory (map frame)
+// and the base body's (world), not the error itself. The page rebuilds the error series:
+//   1. the map-to-world alignment of this world: the one this tab took live (kept in
+//      sessionStorage, checked against the history's first true sample), else a
+//      least-squares rigid fit (2D Kabsch) of the first metre of the two trajectories;
+//   2. the truth interpolated in time at each estimate sample (both sampled every 5 cm
+//      or 1 s; no sample when the bracketing truth samples are more than 1.5 s apart);
+//   3. the distance between the estimate carried into the world and that truth.
 
 import { geomSamples, normQuat } from './geometry.js';
 import { toNum } from './schema.js';
+
+const ALIGN_KEY = 'youbot.mapToWorld';
+const FIT_SPAN = 1.0; // m of path the fallback alignment fits over
+const MAX_TRUTH_GAP = 1.5; // s between the truth samples an error sample interpolates
 
 // Names the sim may give the robot's base body.
 const BASE_PATTERNS = [/^(youbot[_./-]?)?base(_link)?$/i, /base_link/i, /(^|[_./-])base($|[_./-])/i, /base/i];
@@ -30,6 +43,7 @@ export class Store {
     // The map frame is the robot's start pose, so it is taken once per Reset from the
     // first true base pose and estimate that share a sim time. Null until then.
     this.mapToWorld = null;
+    this.alignmentSource = null; // 'live', 'kept' (this tab, before a reload) or 'fit'
   }
 
   // Captures mapToWorld = truth * estimate^-1 when the two poses are of the same instant.
@@ -44,6 +58,90 @@ export class Store {
       y: truth.y - (s * (e.x || 0) + c * (e.y || 0)),
       yaw,
     };
+    this.alignmentSource = 'live';
+    this._saveAlignment();
+  }
+
+  // Keeps this world's alignment for a reload of the tab: keyed by the reset count and
+  // the first true sample of the world, so another world or server never reuses it.
+  _saveAlignment() {
+    const first = this.truthTrajectory[0];
+    if (!this.mapToWorld || !first || !this.scene) return;
+    try {
+      sessionStorage.setItem(ALIGN_KEY, JSON.stringify({ resetCount: this.scene.resetCount, first, T: this.mapToWorld }));
+    } catch (_) { /* storage disabled */ }
+  }
+
+  _loadAlignment(resetCount, first) {
+    try {
+      const v = JSON.parse(sessionStorage.getItem(ALIGN_KEY) || 'null');
+      if (!v || v.resetCount !== resetCount || !first || !v.first) return null;
+      // The robot rests at the start, so the first samples of one world agree closely.
+      if (Math.abs(v.first[0] - first[0]) > 1.0 || Math.hypot(v.first[1] - first[1], v.first[2] - first[2]) > 0.02) return null;
+      const T = v.T;
+      return T && [T.x, T.y, T.yaw].every(Number.isFinite) ? T : null;
+    } catch (_) {
+      return null;
+    }
+  }
+
+  // The truth [x, y] at sim time t, linear between the samples around t, or null.
+  static _truthAt(truth, t, from) {
+    let i = from;
+    while (i < truth.length && truth[i][0] < t) i++;
+    if (i >= truth.length) return null;
+    if (i === 0 || truth[i][0] === t) return truth[i][0] === t ? { i, p: [truth[i][1], truth[i][2]] } : null;
+    const a = truth[i - 1], b = truth[i];
+    if (b[0] - a[0] > MAX_TRUTH_GAP) return null;
+    const u = (t - a[0]) / (b[0] - a[0]);
+    return { i: i - 1, p: [a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])] };
+  }
+
+  // Pairs of (estimate, interpolated truth) at the estimate's samples.
+  _pairs(maxSpan = Infinity) {
+    const out = [];
+    let from = 0, span = 0, prev = null;
+    for (const [t, x, y] of this.trajectory) {
+      const hit = Store._truthAt(this.truthTrajectory, t, from);
+      if (!hit) continue;
+      from = hit.i;
+      if (prev) span += Math.hypot(x - prev[0], y - prev[1]);
+      prev = [x, y];
+      out.push({ t, e: [x, y], w: hit.p });
+      if (span > maxSpan) break;
+    }
+    return out;
+  }
+
+  // Least-squares rigid transform map -> world of the first FIT_SPAN m (2D Kabsch), or
+  // null while the path is too short to fix the rotation.
+  _fitAlignment() {
+    const P = this._pairs(FIT_SPAN);
+    if (P.length < 3) return null;
+    let ex = 0, ey = 0, wx = 0, wy = 0;
+    for (const q of P) { ex += q.e[0]; ey += q.e[1]; wx += q.w[0]; wy += q.w[1]; }
+    ex /= P.length; ey /= P.length; wx /= P.length; wy /= P.length;
+    let sxx = 0, sxy = 0, spread = 0;
+    for (const q of P) {
+      const ax = q.e[0] - ex, ay = q.e[1] - ey, bx = q.w[0] - wx, by = q.w[1] - wy;
+      sxx += ax * bx + ay * by; // cos part
+      sxy += ax * by - ay * bx; // sin part
+      spread += ax * ax + ay * ay;
+    }
+    if (spread / P.length < 0.01) return null; // the robot had not moved 10 cm yet
+    const yaw = Math.atan2(sxy, sxx);
+    const c = Math.cos(yaw), s = Math.sin(yaw);
+    return { x: wx - (c * ex - s * ey), y: wy - (s * ex + c * ey), yaw };
+  }
+
+  // Rebuilds the pose-error series from the two trajectories (see the top of the file).
+  _rebuildPoseError() {
+    this.poseError = [];
+    if (!this.mapToWorld) return;
+    for (const q of this._pairs()) {
+      const e = this.mapPoseToWorld({ x: q.e[0], y: q.e[1], yaw: 0 });
+      this.poseError.push([q.t, Math.hypot(e.x - q.w[0], e.y - q.w[1])]);
+    }
   }
 
   // A map-frame pose {x, y, yaw} in the world frame (identity before alignment).
@@ -81,6 +179,15 @@ export class Store {
     this.truthTrajectory = Store._triples(h.truth_trajectory || [], 3);
     this.coverage = Store._triples(h.coverage || [], 2);
     this.ticks = Store._triples(h.tick_ms || [], 2);
+    if (!this.mapToWorld) {
+      const kept = this._loadAlignment(rc, this.truthTrajectory[0]);
+      const T = kept || this._fitAlignment();
+      if (T) {
+        this.mapToWorld = T;
+        this.alignmentSource = kept ? 'kept' : 'fit';
+      }
+    }
+    this._rebuildPoseError();
     for (const m of h.missions || []) if (!this.missions.has(m.id)) this.missions.set(m.id, m);
   }
 
@@ -238,6 +345,6 @@ export class Store {
 
   addEvent(ev) {
     this.events.push(ev);
-    if (this.events.length > 200) this.events.splice(0, this.events.length - 200);
+    if (this.events.length > 500) this.events.splice(0, this.events.length - 500);
   }
 }
