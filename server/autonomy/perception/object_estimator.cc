@@ -832,4 +832,32 @@ double FootprintGap(const ObjectEstimate& a, const ObjectEstimate& b, const Obje
   return d;
 }
 
+int MergeDuplicates(std::span<const Eigen::Vector3d> points, double table_height,
+                    std::span<const Eigen::Vector3d> views, const ObjectModelOptions& o,
+                    std::vector<ObjectEstimate>* objects) {
+  int merges = 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (size_t i = 0; i < objects->size() && !changed; ++i) {
+      for (size_t j = i + 1; j < objects->size() && !changed; ++j) {
+        const ObjectEstimate& a = (*objects)[i];
+        const ObjectEstimate& b = (*objects)[j];
+        if (a.posture != ObjectPosture::kStanding || b.posture != ObjectPosture::kStanding) continue;
+        if (FootprintGap(a, b, o) >= -o.max_overlap) continue;
+        std::vector<int> uni = a.indices;
+        uni.insert(uni.end(), b.indices.begin(), b.indices.end());
+        std::sort(uni.begin(), uni.end());
+        uni.erase(std::unique(uni.begin(), uni.end()), uni.end());
+        ObjectEstimate merged = EstimateObject(points, uni, table_height, views, o);
+        if (!merged.single || merged.posture != ObjectPosture::kStanding) continue;
+        (*objects)[i] = std::move(merged);
+        objects->erase(objects->begin() + static_cast<std::ptrdiff_t>(j));
+        ++merges;
+        changed = true;
+      }
+    }
+  }
+  return merges;
+}
+
 }  // namespace youbot::autonomy::perception

@@ -21,6 +21,11 @@
 //   * a cluster that is no single object (footprint too large, or the best model explains
 //     too few of its points) is peeled: the highest slice of points is fitted with one
 //     object model, the points inside that model's footprint are taken out, and so on.
+//   * duplicates: two standing estimates whose model footprints overlap deeper than
+//     max_overlap cannot be two real objects (objects stand apart or touch; the model
+//     centres err by a few mm), so they are one object fitted twice (a peel that left part
+//     of an object behind, or a cluster split by a sparse view). They are merged when one
+//     standing object explains the points of both.
 #ifndef YOUBOT_SERVER_AUTONOMY_PERCEPTION_OBJECT_ESTIMATOR_H_
 #define YOUBOT_SERVER_AUTONOMY_PERCEPTION_OBJECT_ESTIMATOR_H_
 
@@ -52,6 +57,7 @@ struct ObjectModelOptions {
   double lean_evidence_ratio = 0.7;   // a drift counts when the tilted model's cost is below
                                       // this fraction of the upright model's
   double slice_depth = 0.015;         // m, top slice used when peeling merged clusters
+  double max_overlap = 0.015;         // m; standing footprints overlapping deeper are one object
   int min_points = 8;
   int max_objects_per_cluster = 12;
 };
@@ -90,6 +96,13 @@ ObjectEstimate EstimateObject(std::span<const Eigen::Vector3d> points, std::span
 std::vector<ObjectEstimate> SegmentCluster(std::span<const Eigen::Vector3d> points, std::span<const int> indices,
                                            double table_height, std::span<const Eigen::Vector3d> views,
                                            const ObjectModelOptions& options = {});
+
+// Merges duplicate estimates (see the header comment): pairs of standing estimates whose
+// footprints overlap deeper than max_overlap, when the union of their points is one
+// standing object. Returns the number of merges.
+int MergeDuplicates(std::span<const Eigen::Vector3d> points, double table_height,
+                    std::span<const Eigen::Vector3d> views, const ObjectModelOptions& options,
+                    std::vector<ObjectEstimate>* objects);
 
 // Smallest xy distance between the outlines of two estimated objects (negative when they
 // overlap). Uses the model footprints (square or circle), so it does not depend on which

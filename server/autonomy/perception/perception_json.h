@@ -40,7 +40,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusterOptions, tolerance, adapt
                                                 max_tolerance, min_points)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ObjectModelOptions, base_size, min_height, max_height,
                                                 height_tolerance, footprint_tolerance, surface_tolerance, cap_band,
-                                                bottom_margin, min_inlier_fraction, max_standing_tilt, lean_evidence_ratio, slice_depth, min_points,
+                                                bottom_margin, min_inlier_fraction, max_standing_tilt, lean_evidence_ratio, slice_depth, max_overlap,
+                                                min_points,
                                                 max_objects_per_cluster)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TableClassifierOptions, min_object_points, touch_gap,
                                                 gap_softness, tilt_threshold, tilt_softness, merge_softness)

@@ -152,12 +152,16 @@ TableAnalysis AnalyzeTable(const MapCloud& cloud, const Eigen::Vector2d& prior, 
   int merged = 0;
   for (const auto& cl : clusters) {
     auto objs = SegmentCluster(a.object_points, cl, h, views, o.object);
+    // A peel can leave part of an object behind and fit it again beside itself; a cluster
+    // whose estimates merge back into one standing object holds one object.
+    if (objs.size() > 1) MergeDuplicates(a.object_points, h, views, o.object, &objs);
     if (objs.size() > 1 || (objs.size() == 1 && objs[0].from_merged)) ++merged;
     for (auto& e : objs) {
       if (e.points >= o.object.min_points) a.objects.push_back(std::move(e));
     }
   }
   AbsorbFragments(a.object_points, views, h, o, &a.objects);
+  MergeDuplicates(a.object_points, h, views, o.object, &a.objects);  // across clusters
   a.classification = ClassifyTable(a.objects, static_cast<int>(clusters.size()), merged, o.classify, o.object);
   a.ok = true;
   return a;
