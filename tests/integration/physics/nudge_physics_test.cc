@@ -1,0 +1,127 @@
+// Nudge through RobotIO in the default house: the easy table's object 5 cm from the centre
+// is out of the arm's reach from every side-on dock. The base is teleported to the
+// planner's front-on nudge dock (a test fixture may), object estimates come from the true
+// poses (ground truth is fine here; perception has its own tests), and from then on only
+// RobotIO is used: the nudge steps run through SimRobotIO. The truth must show the object
+// moved into graspable range, standing, still on the table, nothing else disturbed; then,
+// from the side-on grasp dock, the pick must succeed.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+#include "server/autonomy/manipulation/arm_sequence.h"
+#include "server/autonomy/manipulation/grasp_planner.h"
+#include "server/autonomy/manipulation/nudge_planner.h"
+#include "tests/integration/physics/nudge_test_fixture.h"
+
+namespace youbot::autonomy::manipulation {
+namespace {
+
+class NudgePhysicsTest : public TableFixture {
+ protected:
+  void SetUp() override { LoadDefaultHouse(sim::TableKind::kEasy); }
+};
+
+TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  Settle(20);
+  std::vector<int> indices;
+  std::vector<perception::ObjectEstimate> estimates = TableEstimates(&indices);
+  ASSERT_GE(estimates.size(), 2u);
+  // The object nearest the table centre.
+  size_t target = 0;
+  for (size_t i = 0; i < estimates.size(); ++i) {
+    if ((estimates[i].center.head<2>() - table_.center).norm() <
+        (estimates[target].center.head<2>() - table_.center).norm()) {
+      target = i;
+    }
+  }
+  const int index = indices[target];
+  const sim::GroundTruth start = world_->Truth();
+  const sim::ObjectTruth before = start.objects[index];
+  const double d0 = (before.position.head<2>() - table_.center).norm();
+  ASSERT_LT(d0, 0.1) << "the default house has an object near the easy table's centre";
+  std::vector<perception::ObjectEstimate> others;
+  for (size_t i = 0; i < estimates.size(); ++i) {
+    if (i != target) others.push_back(estimates[i]);
+  }
+  // Out of reach before: no grasp from its side-on dock.
+  const Eigen::Vector3d grasp_dock0 = DockPose(table_, DockBearing(table_, estimates[target]));
+  Teleport(grasp_dock0);
+  const JointVector home = io_->Tick().arm.joints;
+  EXPECT_FALSE(PlanGrasp(estimates[target], grasp_dock0, table_, planner, home).ok);
+
+  const NudgePlan plan = ChooseNudge(estimates[target], others, table_, planner, home);
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  Teleport(plan.base_pose);
+  Settle(5);
+  const JointVector now = io_->Tick().arm.joints;
+  const MotionResult to_above = planner.JointMove(now, plan.q_above, WorldAt(plan.base_pose));
+  ASSERT_TRUE(to_above.ok) << to_above.error;
+  ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
+  ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
+  // Arm back up before the base moves.
+  const JointVector after_nudge = io_->Tick().arm.joints;
+  const MotionResult up = planner.JointMove(after_nudge, {after_nudge[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
+  ASSERT_TRUE(up.ok) << up.error;
+  ArmStep rise;
+  rise.kind = ArmStep::Kind::kTrajectory;
+  rise.name = "up";
+  rise.trajectory = up.trajectory;
+  ArmSequence raise({rise});
+  ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
+  Settle(20);
+
+  const sim::GroundTruth mid = world_->Truth();
+  const sim::ObjectTruth pushed = mid.objects[index];
+  const double d1 = (pushed.position.head<2>() - table_.center).norm();
+  const double predicted = (pushed.position.head<2>() - plan.expected.center.head<2>()).norm();
+  std::printf("%s: %.3f m -> %.3f m from the table centre (planned %.3f m; %.1f mm from the prediction), "
+              "tilt %.2f deg, pitch %.0f deg, sweep %.1f deg, push height %.1f mm above the table\n",
+              before.name.c_str(), d0, d1, plan.expected_distance, predicted * 1e3, pushed.tilt * 180 / kPi,
+              plan.pitch * 180 / kPi, plan.sweep * 180 / kPi, (plan.push_height - table_.height) * 1e3);
+  {
+    const Eigen::Vector3d j1 = BaseToMap(plan.base_pose, {k.geometry().j1[0], 0, 0});
+    const auto polar = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector2d d = p.head<2>() - j1.head<2>();
+      return Eigen::Vector2d(d.norm(), std::atan2(d.y(), d.x()));
+    };
+    const Eigen::Vector2d a = polar(before.position), b = polar(pushed.position), e = polar(plan.expected.center);
+    std::printf("about j1: radius %.3f -> %.3f m (planned %.3f), turned %.1f deg (planned %.1f)\n", a.x(), b.x(), e.x(),
+                std::remainder(b.y() - a.y(), 2 * kPi) * 180 / kPi, std::remainder(e.y() - a.y(), 2 * kPi) * 180 / kPi);
+  }
+  EXPECT_EQ(pushed.on_table, table_name_);
+  EXPECT_LT(pushed.tilt, 10 * kPi / 180);
+  EXPECT_GT(d1, d0 + 0.08);
+  for (size_t i = 0; i < mid.objects.size(); ++i) {
+    EXPECT_FALSE(mid.objects[i].on_floor) << mid.objects[i].name;
+    if (static_cast<int>(i) == index) continue;
+    EXPECT_LT((mid.objects[i].position - start.objects[i].position).norm(), 0.005)
+        << mid.objects[i].name << " was disturbed";
+  }
+
+  // Now graspable from its side-on dock, and the pick holds it.
+  const perception::ObjectEstimate now_estimate = Estimate(pushed, table_.height);
+  const Eigen::Vector3d grasp_dock = DockPose(table_, DockBearing(table_, now_estimate));
+  Teleport(grasp_dock);
+  Settle(5);
+  const JointVector q0 = io_->Tick().arm.joints;
+  const GraspPlan g = PlanGrasp(now_estimate, grasp_dock, table_, planner, q0);
+  ASSERT_TRUE(g.ok) << g.reason;
+  const MotionResult to_pre = planner.JointMove(q0, g.q_pre, WorldAt(grasp_dock));
+  ASSERT_TRUE(to_pre.ok) << to_pre.error;
+  ArmSequence pick(PickSteps(g, to_pre.trajectory));
+  ASSERT_EQ(Run(&pick, 60.0), SequenceState::kDone) << pick.error();
+  const double lifted = world_->Truth().objects[index].position.z() - pushed.position.z();
+  std::printf("picked after the nudge: %s grasp at pitch %.0f deg, lifted %.1f mm\n", ToString(g.kind),
+              g.grasp.pitch * 180 / kPi, lifted * 1e3);
+  EXPECT_GT(lifted, 0.09);
+  for (const sim::ObjectTruth& o : world_->Truth().objects) EXPECT_FALSE(o.on_floor) << o.name;
+}
+
+}  // namespace
+}  // namespace youbot::autonomy::manipulation
