@@ -24,15 +24,6 @@ BaseVelocity LimitVelocity(const BaseVelocity& desired, const BaseVelocity& prev
   double w = std::clamp(wanted.yaw_rate, -limits.max_yaw_rate, limits.max_yaw_rate);
   const double max_dw = limits.max_yaw_acceleration * dt;
   w = std::clamp(w, previous.yaw_rate - max_dw, previous.yaw_rate + max_dw);
-  // The wheel rims left over by the (acceleration-limited) translation go to the turn:
-  // scaling the translation down here would brake harder than max_acceleration. The yaw
-  // rate falls no faster than max_yaw_acceleration allows; only what still does not fit
-  // is scaled.
-  if (limits.wheel_lever > 0.0) {
-    const double budget = (limits.max_wheel_speed - std::abs(v.x()) - std::abs(v.y())) / limits.wheel_lever;
-    const double floor = std::max(0.0, std::abs(previous.yaw_rate) - max_dw);
-    if (std::abs(w) > budget) w = std::copysign(std::min(std::abs(w), std::max(budget, floor)), w);
-  }
   return LimitWheelSpeed({v.x(), v.y(), w}, limits);
 }
 

@@ -25,10 +25,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VelocityLimits, max_speed, max_w
 
 // Scales the whole command so no wheel exceeds max_wheel_speed.
 BaseVelocity LimitWheelSpeed(const BaseVelocity& v, const VelocityLimits& limits);
-// Clamps speed and yaw rate, then the change from `previous` over dt; when the wheels
-// cannot take both, the yaw rate gets what the translation leaves (falling no faster
-// than max_yaw_acceleration), so the translation never brakes harder than
-// max_acceleration to make room for a turn.
+// Clamps speed and yaw rate, then the change from `previous` over dt.
 BaseVelocity LimitVelocity(const BaseVelocity& desired, const BaseVelocity& previous, double dt,
                            const VelocityLimits& limits);
 
