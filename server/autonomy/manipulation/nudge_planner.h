@@ -65,7 +65,7 @@ struct NudgeOptions {
   double approach_rise = 0.01;       // m above the push height
   double lift_height = 0.08;         // m, raised after the push
   double back_off = 0.03;            // rad of j1 back after the push (the pad leaves the object)
-  double min_final_distance = 0.19;  // m, object centre from the table centre at the end
+  double min_final_distance = 0.22;  // m, object centre from the table centre at the end
   double rim_margin = 0.08;          // m, object outline from the rim, all along its path
   double max_sweep = 0.8;            // rad of j1
   // rad of j1 added to the sweep: the object turns less than the pad's geometry predicts

@@ -123,5 +123,104 @@ TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
   for (const sim::ObjectTruth& o : world_->Truth().objects) EXPECT_FALSE(o.on_floor) << o.name;
 }
 
+// The same nudge when the base stops off the planned dock and the estimate is off: the
+// plan is made from the believed poses (the dock and the estimate), the robot is elsewhere.
+// Each case must still leave the object standing on the table, further out, nothing else
+// disturbed; when it is still out of reach a second nudge is planned from a fresh estimate.
+// The figures say how far out it got and whether it is graspable then.
+TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
+  struct Case {
+    Eigen::Vector3d base_error;    // true base pose minus the believed one (x, y in the base frame, yaw)
+    Eigen::Vector2d object_error;  // estimate minus the true centre (map frame)
+  };
+  const Case cases[] = {{{0.01, 0.0, 0.0}, {0.0, 0.0}},   {{-0.01, 0.0, 0.0}, {0.0, 0.0}},
+                        {{0.0, 0.01, 0.0}, {0.0, 0.0}},   {{0.0, -0.01, 0.0}, {0.0, 0.0}},
+                        {{0.0, 0.0, 0.02}, {0.0, 0.0}},   {{0.0, 0.0, -0.02}, {0.0, 0.0}},
+                        {{0.0, 0.0, 0.0}, {0.005, 0.005}}, {{0.0, 0.0, 0.0}, {-0.005, -0.005}}};
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  int graspable = 0;
+  for (const Case& c : cases) {
+    LoadDefaultHouse(sim::TableKind::kEasy);
+    Settle(20);
+    std::vector<int> indices;
+    std::vector<perception::ObjectEstimate> estimates = TableEstimates(&indices);
+    size_t target = 0;
+    for (size_t i = 0; i < estimates.size(); ++i) {
+      if (FromCentre(estimates[i].center) < FromCentre(estimates[target].center)) target = i;
+    }
+    const int index = indices[target];
+    const sim::GroundTruth start = world_->Truth();
+    std::vector<perception::ObjectEstimate> others;
+    for (size_t i = 0; i < estimates.size(); ++i) {
+      if (i != target) others.push_back(estimates[i]);
+    }
+    perception::ObjectEstimate believed = estimates[target];
+    double planned = 0.0, first = 0.0;
+    believed.center.head<2>() += c.object_error;
+    const JointVector home = io_->Tick().arm.joints;
+    // Nudge; when the object is still out of reach, nudge it again from a fresh estimate
+    // (as the behaviour does after re-scanning the table).
+    int nudges = 0;
+    for (; nudges < 2; ++nudges) {
+      if (nudges > 0) {
+        believed = Estimate(world_->Truth().objects[index], table_.height);
+        believed.center.head<2>() += c.object_error;
+        const Eigen::Vector3d dock = DockPose(table_, DockBearing(table_, believed));
+        if (PlanGrasp(believed, dock, table_, planner, home).ok) break;
+      }
+      const NudgePlan plan = ChooseNudge(believed, others, table_, planner, home);
+      if (!plan.ok && nudges > 0) {
+        std::printf("no second nudge: %s\n", plan.reason.c_str());
+        break;
+      }
+      ASSERT_TRUE(plan.ok) << "nudge " << nudges + 1 << " with the base off by " << c.base_error.transpose()
+                           << ", the estimate by " << c.object_error.transpose() << ", the object "
+                           << FromCentre(world_->Truth().objects[index].position) << " m out: " << plan.reason;
+      if (nudges == 0) planned = plan.expected_distance;
+      const Eigen::Vector3d actual = BaseToMap(plan.base_pose, {c.base_error.x(), c.base_error.y(), 0}) +
+                                     Eigen::Vector3d(0, 0, plan.base_pose.z() + c.base_error.z());
+      Teleport({actual.x(), actual.y(), actual.z()});
+      Settle(5);
+      const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
+      ASSERT_TRUE(to_above.ok) << to_above.error;
+      ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
+      ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
+      const JointVector q = io_->Tick().arm.joints;
+      const MotionResult up = planner.JointMove(q, {q[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
+      ASSERT_TRUE(up.ok) << up.error;
+      ArmStep rise;
+      rise.kind = ArmStep::Kind::kTrajectory;
+      rise.name = "up";
+      rise.trajectory = up.trajectory;
+      ArmSequence raise({rise});
+      ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
+      Settle(20);
+      if (nudges == 0) first = FromCentre(world_->Truth().objects[index].position);
+    }
+    const sim::GroundTruth end = world_->Truth();
+    const sim::ObjectTruth& o = end.objects[index];
+    const perception::ObjectEstimate now = Estimate(o, table_.height);
+    const Eigen::Vector3d dock = DockPose(table_, DockBearing(table_, now));
+    const bool can_grasp = PlanGrasp(now, dock, table_, planner, home).ok;
+    graspable += can_grasp;
+    std::printf("base off by (%+.3f, %+.3f) m %+.2f rad, estimate off by (%+.3f, %+.3f) m: %.3f -> %.3f m from the "
+                "centre (planned %.3f; %.3f after the first nudge, %d nudges), tilt %.2f deg, %s\n",
+                c.base_error.x(), c.base_error.y(), c.base_error.z(), c.object_error.x(), c.object_error.y(),
+                FromCentre(start.objects[index].position), FromCentre(o.position), planned, first, nudges,
+                o.tilt * 180 / kPi, can_grasp ? "graspable" : "NOT graspable");
+    EXPECT_EQ(o.on_table, table_name_);
+    EXPECT_LT(o.tilt, 10 * kPi / 180);
+    EXPECT_GT(FromCentre(o.position), FromCentre(start.objects[index].position) + 0.05);
+    for (size_t i = 0; i < end.objects.size(); ++i) {
+      EXPECT_FALSE(end.objects[i].on_floor) << end.objects[i].name;
+      if (static_cast<int>(i) != index) {
+        EXPECT_LT((end.objects[i].position - start.objects[i].position).norm(), 0.005) << end.objects[i].name;
+      }
+    }
+  }
+  std::printf("graspable after at most two nudges in %d of %zu perturbed runs\n", graspable, std::size(cases));
+}
+
 }  // namespace
 }  // namespace youbot::autonomy::manipulation
