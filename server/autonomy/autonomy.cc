@@ -12,6 +12,7 @@
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/explore_behavior.h"
 #include "server/autonomy/missions/identify_tables_behavior.h"
+#include "server/autonomy/missions/transfer_objects_behavior.h"
 
 namespace youbot::autonomy {
 
@@ -30,10 +31,14 @@ struct Autonomy::Impl {
   uint64_t map_version_offset = 0;  // keeps the version growing across re-rendered maps
   mapping::Mapper mapper;
   control::SafetyLayer safety;
+  control::SafetyLayer docking_safety{options.transfer.docking_safety};  // next to a table
   std::unique_ptr<missions::ExploreBehavior> explore;
   std::unique_ptr<missions::IdentifyTablesBehavior> identify;
   missions::IdentifyTablesOptions identify_options;
   std::vector<TableReport> tables;
+  std::unique_ptr<missions::TransferObjectsBehavior> transfer;
+  std::vector<ObjectTransferReport> transfers;
+  TransferProgress transfer_progress;
   bool explored = false;
   BehaviorStatus status;
   BaseVelocity previous;
@@ -102,6 +107,9 @@ void Autonomy::Observe(const SensorFrame& sensors) {
     s.mapper.Insert(*sensors.scan, pose);
     // The safety layer remembers points in the odometry frame, which never jumps.
     s.safety.AddScan(*sensors.scan, s.localizer.odometry().pose(), sensors.time);
+    if (s.transfer && s.transfer->status().state == BehaviorState::kRunning) {
+      s.docking_safety.AddScan(*sensors.scan, s.localizer.odometry().pose(), sensors.time);
+    }
     s.lidar_ahead = StraightAhead(*sensors.scan, pose);
   }
   s.observe_ms = MillisecondsSince(start);
@@ -148,8 +156,27 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
       ++s.plan_epoch;
     }
   }
+  if (s.transfer && s.transfer->status().state == BehaviorState::kRunning) {
+    missions::TransferTickInput input;
+    input.time = sensors.time;
+    input.pose = estimate.pose;
+    input.measured = estimate.velocity;
+    input.previous = s.previous;
+    input.dt = dt;
+    input.sensors = &sensors;
+    command = s.transfer->Tick(input, s.mapper);
+    s.status = s.transfer->status();
+    s.transfers = s.transfer->transfers();
+    s.transfer_progress = s.transfer->progress();
+    control::SafetyLayer& safety = s.transfer->docking() ? s.docking_safety : s.safety;
+    command.base = safety.Limit(command.base, s.localizer.odometry().pose());
+    if (s.transfer->plan_version() != s.seen_plan_version) {
+      s.seen_plan_version = s.transfer->plan_version();
+      ++s.plan_epoch;
+    }
+  }
   if (s.explore && s.explore->status().state == BehaviorState::kSucceeded) s.explored = true;
-  if (!s.identify && s.explore && s.explore->plan_version() != s.seen_plan_version) {
+  if (!s.identify && !s.transfer && s.explore && s.explore->plan_version() != s.seen_plan_version) {
     s.seen_plan_version = s.explore->plan_version();
     ++s.plan_epoch;
   }
@@ -171,7 +198,13 @@ MapView Autonomy::map() const {
   view.height = grid.geometry().height;
   view.origin = grid.geometry().origin;
   view.cells = grid.ToOccupancy();
-  if (s.identify) {
+  if (s.transfer) {
+    view.path = s.transfer->path();
+    if (s.transfer->goal()) {
+      view.has_goal = true;
+      view.goal = *s.transfer->goal();
+    }
+  } else if (s.identify) {
     view.path = s.identify->path();
     if (s.identify->goal()) {
       view.has_goal = true;
@@ -203,7 +236,9 @@ void Autonomy::StartExplore(const ExploreOptions& options) {
   Impl& s = *impl_;
   if (s.explore) s.explore->Cancel();
   if (s.identify) s.identify->Cancel();
+  if (s.transfer) s.transfer->Cancel();
   s.identify.reset();
+  s.transfer.reset();
   s.explore = std::make_unique<missions::ExploreBehavior>(s.options.explore, options, s.time,
                                                           s.localizer.odometry().distance_travelled());
   s.seen_plan_version = s.explore->plan_version();
@@ -216,6 +251,8 @@ void Autonomy::StartIdentifyTables() {
   if (s.explore && s.explore->status().state == BehaviorState::kSucceeded) s.explored = true;
   if (s.explore) s.explore->Cancel();
   if (s.identify) s.identify->Cancel();
+  if (s.transfer) s.transfer->Cancel();
+  s.transfer.reset();
   s.identify = std::make_unique<missions::IdentifyTablesBehavior>(s.identify_options, s.time);
   s.seen_plan_version = s.identify->plan_version();
   ++s.plan_epoch;
@@ -223,6 +260,24 @@ void Autonomy::StartIdentifyTables() {
 }
 
 const std::vector<TableReport>& Autonomy::tables() const { return impl_->tables; }
+
+void Autonomy::StartTransferObjects(const TransferRequest& request) {
+  Impl& s = *impl_;
+  if (s.explore && s.explore->status().state == BehaviorState::kSucceeded) s.explored = true;
+  if (s.explore) s.explore->Cancel();
+  if (s.identify) s.identify->Cancel();
+  if (s.transfer) s.transfer->Cancel();
+  s.transfer = std::make_unique<missions::TransferObjectsBehavior>(s.options.transfer, s.tables, request, s.time);
+  s.transfers = s.transfer->transfers();
+  s.transfer_progress = s.transfer->progress();
+  s.seen_plan_version = s.transfer->plan_version();
+  ++s.plan_epoch;
+  s.status = s.transfer->status();
+}
+
+const std::vector<ObjectTransferReport>& Autonomy::transfers() const { return impl_->transfers; }
+
+TransferProgress Autonomy::transfer_progress() const { return impl_->transfer_progress; }
 
 bool Autonomy::explored() const {
   const Impl& s = *impl_;
@@ -238,6 +293,12 @@ void Autonomy::Cancel() {
   if (s.explore) {
     s.explore->Cancel();
     s.status = s.explore->status();
+  }
+  if (s.transfer) {
+    // The arm is made safe first (see TransferObjectsBehavior::Cancel): the status may stay
+    // kRunning in phase "stowing (canceling)" for a few more Act() calls.
+    s.transfer->Cancel();
+    s.status = s.transfer->status();
   }
   s.previous = BaseVelocity{};
 }

@@ -84,6 +84,28 @@ struct TableReport {
   std::vector<ObservedObjectReport> objects;
 };
 
+// A transfer between two tables of the last identification (TableReport::id).
+struct TransferRequest {
+  std::string source_table_id;
+  std::string target_table_id;
+};
+
+// The outcome for one object of the source table, in pick order.
+struct ObjectTransferReport {
+  int index = 0;         // 1-based, in the order the objects were picked
+  bool moved = false;    // set down standing on the target table
+  std::string reason;    // why not, when !moved
+  int attempts = 0;      // grasp attempts
+};
+
+// Where a transfer is: object `item` of `item_count` (1-based; 0 before the first), and the
+// grasp attempts on it so far.
+struct TransferProgress {
+  int item = 0;
+  int item_count = 0;
+  int attempts = 0;
+};
+
 class Autonomy {
  public:
   explicit Autonomy(LocalizationMode mode);
@@ -113,6 +135,14 @@ class Autonomy {
   void StartIdentifyTables();
   // The tables of the last identification (empty before one finished).
   const std::vector<TableReport>& tables() const;
+  // Starts moving every object of the source table onto the target table (see
+  // missions/transfer_objects_behavior.h). Both ids must name tables(); the behaviour fails
+  // with a reason otherwise.
+  void StartTransferObjects(const TransferRequest& request);
+  // The per-object outcomes of the active (or last) transfer.
+  const std::vector<ObjectTransferReport>& transfers() const;
+  // The active (or last) transfer's position in its object list.
+  TransferProgress transfer_progress() const;
   // True once an exploration finished with no reachable frontier left.
   bool explored() const;
   // Stops the active behaviour at once; the next Act() commands zero velocity.

@@ -10,6 +10,7 @@
 #include "server/autonomy/localization/slam_localizer.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/explore_behavior.h"
+#include "server/autonomy/missions/transfer_objects_behavior.h"
 
 namespace youbot::autonomy {
 
@@ -19,10 +20,11 @@ struct AutonomyOptions {
   mapping::MapperOptions mapping;
   control::SafetyOptions safety;
   missions::ExploreBehaviorOptions explore;
+  missions::TransferObjectsOptions transfer;
   double control_period = 0.05;  // s
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(AutonomyOptions, localization, slam, mapping, safety, explore,
-                                                control_period)
+                                                transfer, control_period)
 
 }  // namespace youbot::autonomy
 

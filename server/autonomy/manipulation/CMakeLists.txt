@@ -5,7 +5,8 @@ add_library(youbot_autonomy_manipulation
   arm_motion.cc
   arm_sequence.cc
   grasp_planner.cc
-  nudge_planner.cc)
+  nudge_planner.cc
+  table_docking.cc)
 target_include_directories(youbot_autonomy_manipulation PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(youbot_autonomy_manipulation
   PUBLIC youbot_robot_io youbot_perception Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -11,6 +11,7 @@
 
 #include "server/autonomy/manipulation/arm_kinematics.h"
 #include "server/autonomy/manipulation/arm_motion.h"
+#include "server/autonomy/manipulation/arm_sequence.h"
 #include "server/autonomy/manipulation/grasp_planner.h"
 #include "server/autonomy/perception/options_json.h"
 
@@ -33,6 +34,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraspOptions, base_size, preferr
                                                 place_clearance, limit_margin, allow_flip)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StowOptions, min_reach, max_reach, min_height, max_height, step)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlacementOptions, rim_margin, spacing, ring_step, min_ring_radius)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArmSequenceOptions, settle_tolerance, settle_timeout, gripper_time, grasp)
 
 }  // namespace youbot::autonomy::manipulation
 

@@ -27,6 +27,13 @@ if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
   gtest_discover_tests(nudge_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
 endif()
 
+# TransferObjects end to end: explore, identify, then the transfer behaviour in the default house.
+if(TARGET youbot_autonomy AND TARGET youbot_sim)
+  add_executable(transfer_behavior_physics_test transfer_behavior_physics_test.cc)
+  target_link_libraries(transfer_behavior_physics_test PRIVATE youbot_autonomy youbot_sim GTest::gtest_main)
+  gtest_discover_tests(transfer_behavior_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 1800)
+endif()
+
 # The default house's hard table: per object what the planner can do, and runs of it.
 if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
   add_executable(hard_table_physics_test hard_table_physics_test.cc)

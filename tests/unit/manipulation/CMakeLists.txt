@@ -9,7 +9,8 @@ add_executable(youbot_manipulation_tests
   arm_motion_test.cc
   grasp_planner_test.cc
   manipulation_json_test.cc
-  arm_sequence_test.cc)
+  arm_sequence_test.cc
+  table_docking_test.cc)
 target_link_libraries(youbot_manipulation_tests PRIVATE youbot_autonomy_manipulation GTest::gtest_main)
 gtest_discover_tests(youbot_manipulation_tests DISCOVERY_TIMEOUT 60)
 

@@ -1,0 +1,805 @@
+#include "server/autonomy/missions/transfer_objects_behavior.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <span>
+#include <utility>
+
+#include "server/autonomy/planning/grid_search.h"
+#include "server/autonomy/planning/path_checker.h"
+
+namespace youbot::autonomy::missions {
+namespace {
+
+using manipulation::ArmStep;
+using manipulation::JointVector;
+using manipulation::WrapAngle;
+
+perception::ObjectEstimate ToEstimate(const ObservedObjectReport& o) {
+  perception::ObjectEstimate e;
+  e.center = o.center;
+  e.height = e.length = o.size.z();
+  e.shape = o.shape == ObjectShapeGuess::kCylinder ? perception::ObjectShape::kCylinder : perception::ObjectShape::kBox;
+  e.yaw = o.yaw;
+  e.posture = o.standing ? perception::ObjectPosture::kStanding : perception::ObjectPosture::kLying;
+  return e;
+}
+
+manipulation::JointTrajectory Reversed(const manipulation::JointTrajectory& t) {
+  manipulation::JointTrajectory r;
+  const double total = t.duration();
+  for (size_t i = t.points.size(); i-- > 0;) {
+    r.times.push_back(total - t.times[i]);
+    r.points.push_back(t.points[i]);
+  }
+  return r;
+}
+
+ArmStep TrajectoryStep(std::string name, manipulation::JointTrajectory t) {
+  ArmStep s;
+  s.kind = ArmStep::Kind::kTrajectory;
+  s.name = std::move(name);
+  s.trajectory = std::move(t);
+  return s;
+}
+
+ArmStep GripperStep(std::string name, bool close) {
+  ArmStep s;
+  s.kind = ArmStep::Kind::kGripper;
+  s.name = std::move(name);
+  s.close = close;
+  return s;
+}
+
+double JointDistance(const JointVector& a, const JointVector& b) {
+  double d = 0.0;
+  for (int i = 0; i < 5; ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d;
+}
+
+// The k-th retry bearing offset: +step, -step, +2 step, ...
+double RetryOffset(int k, double step) {
+  if (k <= 0) return 0.0;
+  return step * ((k + 1) / 2) * (k % 2 == 1 ? 1.0 : -1.0);
+}
+
+const char* SiteName(bool source) { return source ? "source" : "target"; }
+
+}  // namespace
+
+TransferObjectsBehavior::TransferObjectsBehavior(const TransferObjectsOptions& options,
+                                                 const std::vector<TableReport>& tables,
+                                                 const TransferRequest& request, double start_time)
+    : options_(options),
+      planner_(kinematics_),
+      path_planner_(options.theta_star),
+      follower_(options.follower) {
+  status_.state = BehaviorState::kRunning;
+  status_.started = start_time;
+  sub_phase_ = "planning";
+  status_.phase = sub_phase_;
+  const TableReport* source = nullptr;
+  const TableReport* target = nullptr;
+  std::string ids;
+  for (const TableReport& t : tables) {
+    if (t.id == request.source_table_id) source = &t;
+    if (t.id == request.target_table_id) target = &t;
+    ids += (ids.empty() ? "" : ", ") + t.id;
+  }
+  if (tables.empty()) {
+    Finish(BehaviorState::kFailed, "no identified tables; run IdentifyTables first");
+    return;
+  }
+  if (!source || !target) {
+    Finish(BehaviorState::kFailed, "unknown table id '" +
+                                       (!source ? request.source_table_id : request.target_table_id) +
+                                       "'; the identified tables are " + ids);
+    return;
+  }
+  if (source == target) {
+    Finish(BehaviorState::kFailed, "the source and the target table are the same (" + source->id + ")");
+    return;
+  }
+  source_ = {source->center, source->radius > 0 ? source->radius : 0.4, source->height > 0 ? source->height : 0.185};
+  target_ = {target->center, target->radius > 0 ? target->radius : 0.4, target->height > 0 ? target->height : 0.185};
+  progress_.item_count = static_cast<int>(source->objects.size());
+  // The first dock: the most free graspable object as identified (the scan there decides).
+  std::vector<perception::ObjectEstimate> prior;
+  for (const ObservedObjectReport& o : source->objects) prior.push_back(ToEstimate(o));
+  const auto ranked = manipulation::RankObjects(prior, source_, planner_, options_.home, options_.min_clearance,
+                                                options_.grasp, options_.dock);
+  site_ = Site::kSource;
+  bearing_ = ranked.empty() ? 0.0 : ranked.front().bearing;
+  first_bearing_pending_ = ranked.empty();
+  phase_ = Phase::kPlanning;
+}
+
+void TransferObjectsBehavior::Finish(BehaviorState state, const std::string& error) {
+  follower_.Clear();
+  goal_.reset();
+  phase_ = Phase::kDone;
+  status_.state = state;
+  status_.error = error;
+  sub_phase_ = state == BehaviorState::kSucceeded ? "done" : state == BehaviorState::kCanceled ? "canceled" : "failed";
+  status_.phase = sub_phase_;
+  if (state == BehaviorState::kSucceeded) status_.fraction = 1.0;
+  ++plan_version_;
+}
+
+void TransferObjectsBehavior::Cancel() {
+  if (status_.state != BehaviorState::kRunning || canceling_) return;
+  canceling_ = true;
+  cancel_time_ = -1.0;
+  follower_.Clear();
+  goal_.reset();
+  sequence_.reset();
+  sub_phase_ = "stowing (canceling)";
+  status_.phase = sub_phase_;
+  ++plan_version_;
+}
+
+void TransferObjectsBehavior::UpdateStatus() {
+  if (status_.state != BehaviorState::kRunning) return;
+  status_.phase = sub_phase_;
+  double within = 0.0;
+  if (holding_) within = phase_ == Phase::kArm && site_ == Site::kTarget ? 0.8 : 0.5;
+  const double n = std::max(1, progress_.item_count);
+  status_.fraction = std::clamp((done_items_ + within) / n, 0.0, 0.99);
+  status_.frontier_count = done_items_;
+}
+
+manipulation::ArmWorld TransferObjectsBehavior::WorldAt(const Eigen::Vector3d& pose,
+                                                        const manipulation::TableEstimate& t,
+                                                        std::span<const perception::ObjectEstimate> objects) const {
+  manipulation::ArmWorld world;
+  world.robot = manipulation::RobotBody();
+  world.tables.push_back(
+      {manipulation::MapToBase(pose, {t.center.x(), t.center.y(), 0}).head<2>(), t.radius, t.height});
+  for (const perception::ObjectEstimate& o : objects) {
+    manipulation::ObstacleBox box;
+    box.name = "object";
+    box.center = manipulation::MapToBase(pose, o.center);
+    const double half = 0.5 * options_.grasp.base_size + options_.object_margin;
+    const double top = t.height + std::max(o.height, 0.5 * options_.grasp.base_size);
+    box.center.z() = 0.5 * (t.height + top);
+    box.half = {half, half, 0.5 * (top - t.height)};
+    box.yaw = o.yaw - pose.z();
+    world.boxes.push_back(box);
+  }
+  return world;
+}
+
+bool TransferObjectsBehavior::TrajectoryClear(const manipulation::JointTrajectory& t,
+                                              const manipulation::ArmWorld& world) const {
+  for (const JointVector& q : t.points) {
+    if (planner_.Collision(q, world)) return false;
+  }
+  return true;
+}
+
+double TransferObjectsBehavior::PanTowards(const Eigen::Vector3d& pose, const Eigen::Vector2d& target) const {
+  const Eigen::Vector3d base = manipulation::MapToBase(pose, {target.x(), target.y(), 0.0});
+  return std::atan2(base.y(), base.x() - options_.casing_x);
+}
+
+void TransferObjectsBehavior::TravelTo(Site site, double bearing) {
+  realigns_ = 0;
+  if (at_table_ && site == site_) {
+    bearing_ = bearing;
+    staged_ = true;
+    phase_ = Phase::kDocking;
+    phase_time_ = -1.0;
+    dock_best_ = 1e9;
+    sub_phase_ = "docking";
+    return;
+  }
+  const bool leave = at_table_;
+  site_ = site;
+  bearing_ = bearing;
+  plans_ = 0;
+  if (leave) {
+    phase_ = Phase::kUndocking;
+    phase_time_ = -1.0;
+    sub_phase_ = holding_ ? "carrying" : "undocking";
+  } else {
+    phase_ = Phase::kPlanning;
+    sub_phase_ = holding_ ? "carrying" : "planning";
+  }
+}
+
+bool TransferObjectsBehavior::PlanLeg(const TransferTickInput& input, const mapping::Mapper& mapper) {
+  const manipulation::TableEstimate& t = table(site_);
+  const auto& costmap = mapper.costmap();
+  const auto& g = costmap.geometry();
+  const manipulation::ArmGeometry& arm = kinematics_.geometry();
+  const int n = std::max(0, options_.staging_bearings);
+  for (int k = 0; k <= 2 * n; ++k) {
+    const int step = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
+    const double bearing = WrapAngle(bearing_ + step * 0.2);
+    for (double offset : options_.staging_offsets) {
+      const Eigen::Vector3d pose = manipulation::StagingPose(t, bearing, offset, arm, options_.dock);
+      const auto cell = g.CellAt(pose.head<2>());
+      if (!g.Contains(cell)) continue;
+      const int index = g.Index(cell);
+      if (!costmap.IsTraversable(index) || costmap.cost(index) >= costmap.circumscribed_cost()) continue;
+      auto path = path_planner_.Plan(costmap, input.pose.head<2>(), pose.head<2>());
+      if (!path) continue;
+      follower_.SetPath(std::move(*path));
+      staging_ = pose;
+      goal_ = pose.head<2>();
+      best_remaining_ = 1e9;
+      progress_time_ = input.time;
+      ++plan_version_;
+      return true;
+    }
+  }
+  return false;
+}
+
+void TransferObjectsBehavior::StartDocking(double bearing, const TransferTickInput& input) {
+  bearing_ = bearing;
+  phase_ = Phase::kDocking;
+  phase_time_ = input.time;
+  dock_best_ = 1e9;
+  dock_best_time_ = input.time;
+  at_table_ = true;
+  sub_phase_ = "docking";
+}
+
+void TransferObjectsBehavior::StartScan(ScanPurpose purpose, const TransferTickInput& input) {
+  purpose_ = purpose;
+  phase_ = Phase::kScanning;
+  scan_index_ = 0;
+  scan_requested_ = false;
+  phase_time_ = input.time;
+  clouds_.clear();
+  base_pan_ = PanTowards(input.pose, table(site_).center);
+  sub_phase_ = purpose == ScanPurpose::kVerify ? "verifying" : "scanning";
+}
+
+void TransferObjectsBehavior::StartArm(ArmTask task, std::vector<ArmStep> steps) {
+  arm_task_ = task;
+  sequence_.emplace(std::move(steps), options_.sequence);
+  phase_ = Phase::kArm;
+  switch (task) {
+    case ArmTask::kPick: sub_phase_ = "grasping"; break;
+    case ArmTask::kStow: sub_phase_ = "stowing"; break;
+    case ArmTask::kPlace: sub_phase_ = "placing"; break;
+    case ArmTask::kHome: sub_phase_ = "stowing"; break;
+    case ArmTask::kRecover: sub_phase_ = "recovering"; break;
+    case ArmTask::kCancelStow: sub_phase_ = "stowing (canceling)"; break;
+    case ArmTask::kNone: break;
+  }
+}
+
+void TransferObjectsBehavior::StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task) {
+  std::vector<ArmStep> steps;
+  steps.push_back(GripperStep("open", false));
+  JointVector from = input.sensors->arm.joints;
+  if (reverse_approach && !grasp_.approach.empty()) {
+    steps.push_back(TrajectoryStep("back out", Reversed(grasp_.approach)));
+    from = grasp_.q_pre;
+  }
+  const auto move = planner_.JointMove(from, options_.home, WorldAt(input.pose, table(site_)));
+  if (move.ok) steps.push_back(TrajectoryStep("home", move.trajectory));
+  StartArm(task, std::move(steps));
+}
+
+void TransferObjectsBehavior::FailItem(const std::string& reason) {
+  ObjectTransferReport r;
+  r.index = static_cast<int>(reports_.size()) + 1;
+  r.moved = false;
+  r.reason = reason;
+  r.attempts = attempts_;
+  reports_.push_back(r);
+  if (item_position_) failed_.push_back(*item_position_);
+  NextItem();
+}
+
+void TransferObjectsBehavior::NextItem() {
+  ++done_items_;
+  item_position_.reset();
+  attempts_ = 0;
+  retry_offset_ = 0.0;
+  redocks_ = 0;
+  progress_.attempts = 0;
+  progress_.item = std::min(done_items_ + 1, std::max(progress_.item_count, done_items_ + 1));
+}
+
+bool TransferObjectsBehavior::TryNudge(const perception::ObjectEstimate&) { return false; }
+
+void TransferObjectsBehavior::Analyse(const TransferTickInput& input) {
+  const perception::MapCloud cloud = perception::StitchClouds(clouds_, options_.stitch);
+  manipulation::TableEstimate& t = table(site_);
+  const perception::TableAnalysis a = perception::AnalyzeTable(cloud, t.center, options_.analysis);
+  if (!a.ok) {
+    if (++scan_failures_ >= options_.max_scan_failures) {
+      Finish(BehaviorState::kFailed, std::string("the ") + SiteName(site_ == Site::kSource) +
+                                         " table was not found in the depth scans from its dock (" + a.failure +
+                                         ")");
+      return;
+    }
+    StartScan(purpose_, input);
+    return;
+  }
+  scan_failures_ = 0;
+  t.center = a.table.circle.center;
+  if (std::abs(a.table.circle.radius - 0.4) < 0.05) t.radius = a.table.circle.radius;
+  t.height = a.table.top_height;
+  // Closed-loop correction: the dock pose from the table as seen now.
+  const Eigen::Vector3d dock = manipulation::DockPose(t, bearing_, kinematics_.geometry(), options_.dock);
+  const manipulation::DockErrorValue e = manipulation::DockError(input.pose, dock);
+  if (purpose_ != ScanPurpose::kVerify && realigns_ < options_.max_realigns &&
+      (e.distance > options_.realign_distance || std::abs(e.yaw) > options_.realign_yaw)) {
+    ++realigns_;
+    StartDocking(bearing_, input);
+    staged_ = true;
+    return;
+  }
+  switch (purpose_) {
+    case ScanPurpose::kSource: AnalyseSource(input, a); break;
+    case ScanPurpose::kTarget: AnalyseTarget(input, a); break;
+    case ScanPurpose::kVerify: Verify(input, a); break;
+  }
+}
+
+void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, const perception::TableAnalysis& a) {
+  const JointVector& joints = input.sensors->arm.joints;
+  for (int guard = 0; guard < 64; ++guard) {
+    std::vector<perception::ObjectEstimate> objects;
+    for (const perception::ObjectEstimate& o : a.objects) {
+      const bool failed = std::any_of(failed_.begin(), failed_.end(), [&](const Eigen::Vector3d& f) {
+        return (f.head<2>() - o.center.head<2>()).norm() < options_.same_object_distance;
+      });
+      if (!failed) objects.push_back(o);
+    }
+    progress_.item_count = done_items_ + static_cast<int>(objects.size());
+    progress_.item = std::min(done_items_ + 1, std::max(1, progress_.item_count));
+    if (objects.empty()) {
+      Finish(BehaviorState::kSucceeded);
+      return;
+    }
+    const auto choices = manipulation::RankObjects(objects, source_, planner_, joints, options_.min_clearance,
+                                                   options_.grasp, options_.dock);
+    const manipulation::ObjectChoice* choice = &choices.front();
+    if (item_position_) {
+      double best = 0.08;
+      choice = nullptr;
+      for (const auto& c : choices) {
+        const double d = (objects[c.index].center.head<2>() - item_position_->head<2>()).norm();
+        if (d < best) {
+          best = d;
+          choice = &c;
+        }
+      }
+      if (!choice) {
+        // The object being retried is gone from where it was (knocked over or off).
+        FailItem("lost after a failed grasp: " + last_error_);
+        continue;
+      }
+    }
+    const perception::ObjectEstimate& object = objects[choice->index];
+    item_position_ = object.center;
+    double choice_bearing = choice->bearing;
+    if (!choice->graspable && choice->clearance >= options_.min_clearance) {
+      // Not from its own dock: other bearings either side before giving up.
+      for (int k = 1; k <= 2 * options_.alternative_bearings; ++k) {
+        const double b = WrapAngle(choice->bearing + RetryOffset(k, options_.retry_bearing_step));
+        const Eigen::Vector3d dock = manipulation::DockPose(source_, b, kinematics_.geometry(), options_.dock);
+        if (manipulation::PlanGrasp(object, dock, source_, planner_, joints, options_.grasp).ok) {
+          choice_bearing = b;
+          break;
+        }
+      }
+      if (choice_bearing == choice->bearing) {
+        if (TryNudge(object)) return;
+        const bool reach = choice->reason.find("reach") != std::string::npos;
+        FailItem((reach ? "out of reach: " : "not graspable: ") + choice->reason);
+        continue;
+      }
+    } else if (!choice->graspable) {
+      FailItem("not graspable: " + choice->reason);
+      continue;
+    }
+    const double wanted = WrapAngle(choice_bearing + retry_offset_);
+    const Eigen::Vector3d dock = manipulation::DockPose(source_, wanted, kinematics_.geometry(), options_.dock);
+    const manipulation::DockErrorValue e = manipulation::DockError(input.pose, dock);
+    if ((e.distance > options_.redock_distance || std::abs(e.yaw) > options_.redock_yaw) &&
+        redocks_ < options_.max_redocks) {
+      ++redocks_;
+      StartDocking(wanted, input);
+      staged_ = true;
+      return;
+    }
+    manipulation::GraspPlan g = manipulation::PlanGrasp(object, input.pose, source_, planner_, joints, options_.grasp);
+    manipulation::MotionResult to_pre;
+    if (g.ok) {
+      std::vector<perception::ObjectEstimate> others;
+      for (size_t i = 0; i < objects.size(); ++i) {
+        if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
+      }
+      to_pre = planner_.JointMove(joints, g.q_pre, WorldAt(input.pose, source_, others));
+      if (!to_pre.ok) g.reason = "no arm move to the pre-grasp: " + to_pre.error;
+    }
+    ++attempts_;
+    progress_.attempts = attempts_;
+    if (!g.ok || !to_pre.ok) {
+      last_error_ = g.ok ? g.reason : "no grasp from the dock reached: " + g.reason;
+      if (attempts_ >= options_.max_attempts) {
+        FailItem(last_error_);
+        continue;
+      }
+      retry_offset_ = RetryOffset(attempts_, options_.retry_bearing_step);
+      redocks_ = 0;
+      StartDocking(WrapAngle(choice_bearing + retry_offset_), input);
+      staged_ = true;
+      return;
+    }
+    grasp_ = g;
+    source_bearing_ = bearing_;
+    StartArm(ArmTask::kPick, manipulation::PickSteps(g, to_pre.trajectory));
+    return;
+  }
+}
+
+void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, const perception::TableAnalysis& a) {
+  const JointVector& joints = input.sensors->arm.joints;
+  std::vector<Eigen::Vector2d> occupied = placed_;
+  for (const perception::ObjectEstimate& o : a.objects) occupied.push_back(o.center.head<2>());
+  const Eigen::Vector2d j1 = manipulation::BaseToMap(input.pose, {kinematics_.geometry().j1[0], 0, 0}).head<2>();
+  std::vector<Eigen::Vector2d> avoid = occupied;
+  // The objects already there, as seen and as placed (in case the scan missed one).
+  std::vector<perception::ObjectEstimate> there = a.objects;
+  for (const Eigen::Vector2d& p : placed_) {
+    const bool seen = std::any_of(a.objects.begin(), a.objects.end(), [&](const perception::ObjectEstimate& o) {
+      return (o.center.head<2>() - p).norm() < options_.same_object_distance;
+    });
+    if (seen) continue;
+    perception::ObjectEstimate e;
+    e.center = {p.x(), p.y(), target_.height + 0.06};
+    e.height = 0.12;
+    there.push_back(e);
+  }
+  const manipulation::ArmWorld objects_world = WorldAt(input.pose, target_, there);
+  for (int i = 0; i < options_.max_place_spots; ++i) {
+    const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, options_.placement);
+    if (!spot) break;
+    manipulation::PlacePlan p =
+        manipulation::PlanPlace(grasp_, *spot, input.pose, target_, planner_, joints, options_.grasp);
+    if (p.ok && TrajectoryClear(p.lowering, objects_world) && TrajectoryClear(p.retreating, objects_world)) {
+      const auto to_above = planner_.JointMove(joints, p.q_above, objects_world, grasp_.held);
+      const JointVector up = {p.q_retreat[0], 0.0, 0.0, 0.0, 0.0};
+      const auto away = planner_.JointMove(p.q_retreat, up, objects_world);
+      if (to_above.ok && away.ok) {
+        spot_ = *spot;
+        StartArm(ArmTask::kPlace, manipulation::PlaceSteps(p, to_above.trajectory, away.trajectory));
+        return;
+      }
+    }
+    avoid.push_back(*spot);
+  }
+  // Nothing reachable from here: another bearing, then give up (the object stays stowed).
+  if (++place_redocks_ <= 3) {
+    const auto spot = manipulation::ChoosePlacementSpot(target_, occupied, target_.center +
+                                                                                2.0 * Eigen::Vector2d(std::cos(bearing_ + 0.7 * place_redocks_),
+                                                                                                      std::sin(bearing_ + 0.7 * place_redocks_)),
+                                                        options_.placement);
+    if (spot) {
+      const Eigen::Vector2d d = *spot - target_.center;
+      StartDocking(std::atan2(d.y(), d.x()), input);
+      staged_ = true;
+      return;
+    }
+  }
+  Finish(BehaviorState::kFailed, "no free spot on the target table the arm can reach; the object stays stowed");
+}
+
+void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
+  bool standing = false;
+  for (const perception::ObjectEstimate& o : a.objects) {
+    if ((o.center.head<2>() - spot_).norm() < options_.verify_distance &&
+        o.posture == perception::ObjectPosture::kStanding) {
+      standing = true;
+    }
+  }
+  placed_.push_back(spot_);
+  ObjectTransferReport r;
+  r.index = static_cast<int>(reports_.size()) + 1;
+  r.moved = standing;
+  r.attempts = attempts_;
+  if (!standing) r.reason = "released, but the scan does not show it standing at its spot";
+  reports_.push_back(r);
+  NextItem();
+  place_redocks_ = 0;
+  StartHome(input, false, ArmTask::kHome);
+}
+
+void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool ok, const std::string& error) {
+  const ArmTask task = arm_task_;
+  const size_t failed_step = sequence_ ? sequence_->step_index() : 0;
+  const std::string failed_name = sequence_ ? sequence_->step_name() : std::string();
+  sequence_.reset();
+  arm_task_ = ArmTask::kNone;
+  const JointVector& joints = input.sensors->arm.joints;
+  switch (task) {
+    case ArmTask::kPick:
+      if (ok) {
+        holding_ = true;
+        const auto stow = manipulation::PlanStow(grasp_, planner_, joints, options_.grasp, options_.stow);
+        if (!stow.ok) {
+          Finish(BehaviorState::kFailed, "no stow pose for the held object: " + stow.error);
+          return;
+        }
+        ArmStep check;
+        check.kind = ArmStep::Kind::kCheckHeld;
+        check.name = "still held";
+        check.grasp = grasp_;
+        StartArm(ArmTask::kStow, {TrajectoryStep("stow", stow.trajectory), check});
+        return;
+      }
+      last_error_ = error;
+      StartHome(input, failed_name == "check hold", ArmTask::kRecover);
+      return;
+    case ArmTask::kStow:
+      if (ok) {
+        if (site_ == Site::kTarget && at_table_) {
+          StartScan(ScanPurpose::kTarget, input);
+          return;
+        }
+        const auto spot = manipulation::ChoosePlacementSpot(target_, placed_, input.pose.head<2>(), options_.placement);
+        const Eigen::Vector2d d = (spot ? *spot : input.pose.head<2>()) - target_.center;
+        TravelTo(Site::kTarget, std::atan2(d.y(), d.x()));
+        return;
+      }
+      holding_ = false;
+      last_error_ = "dropped while stowing: " + error;
+      StartHome(input, false, ArmTask::kRecover);
+      return;
+    case ArmTask::kPlace:
+      if (ok) {
+        holding_ = false;
+        StartScan(ScanPurpose::kVerify, input);
+        return;
+      }
+      if (failed_step > 2) {  // after the release
+        holding_ = false;
+        StartScan(ScanPurpose::kVerify, input);
+        return;
+      }
+      if (++place_failures_ > 2) {
+        Finish(BehaviorState::kFailed, "could not place the held object: " + error);
+        return;
+      }
+      {
+        const auto stow = manipulation::PlanStow(grasp_, planner_, joints, options_.grasp, options_.stow);
+        if (!stow.ok) {
+          Finish(BehaviorState::kFailed, "could not place the held object (" + error + ") nor stow it");
+          return;
+        }
+        placed_.push_back(spot_);  // do not try that spot again
+        StartArm(ArmTask::kStow, {TrajectoryStep("stow", stow.trajectory)});
+      }
+      return;
+    case ArmTask::kHome: {
+      // Back to the source for the next object.
+      TravelTo(Site::kSource, source_bearing_);
+      return;
+    }
+    case ArmTask::kRecover:
+      if (attempts_ >= options_.max_attempts) {
+        FailItem("not grasped after " + std::to_string(attempts_) + " attempts: " + last_error_);
+      } else {
+        retry_offset_ = RetryOffset(attempts_, options_.retry_bearing_step);
+        redocks_ = 0;
+      }
+      if (site_ == Site::kSource && at_table_) {
+        StartScan(ScanPurpose::kSource, input);
+      } else {
+        TravelTo(Site::kSource, source_bearing_);
+      }
+      return;
+    case ArmTask::kCancelStow:
+    case ArmTask::kNone:
+      return;
+  }
+}
+
+CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const mapping::Mapper& mapper) {
+  CommandFrame command;
+  if (status_.state != BehaviorState::kRunning || input.sensors == nullptr) return command;
+  const SensorFrame& sensors = *input.sensors;
+  if (!line_check_bound_) {
+    line_check_bound_ = true;
+    const mapping::InflationCostmap* costmap = &mapper.costmap();
+    const double escape = options_.escape_radius;
+    follower_.set_line_check([costmap, escape](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+      const auto& g = costmap->geometry();
+      return planning::LineOfSight(*costmap, g.CellAt(a), g.CellAt(b), mapping::InflationCostmap::kInscribed - 1,
+                                   g.CellAt(a), static_cast<int>(std::ceil(escape / g.resolution)));
+    });
+  }
+  if (canceling_) {
+    if (cancel_time_ < 0) {
+      cancel_time_ = input.time;
+      std::vector<ArmStep> steps;
+      if (holding_) {
+        const auto stow = manipulation::PlanStow(grasp_, planner_, sensors.arm.joints, options_.grasp, options_.stow);
+        if (stow.ok) steps.push_back(TrajectoryStep("stow", stow.trajectory));
+      } else if (JointDistance(sensors.arm.joints, options_.home) > 0.05) {
+        steps.push_back(GripperStep("open", false));
+        manipulation::ArmWorld world;
+        world.robot = manipulation::RobotBody();
+        if (at_table_) world = WorldAt(input.pose, table(site_));
+        const auto move = planner_.JointMove(sensors.arm.joints, options_.home, world);
+        if (move.ok) steps.push_back(TrajectoryStep("home", move.trajectory));
+      }
+      if (steps.empty()) {
+        Finish(BehaviorState::kCanceled);
+        return command;
+      }
+      StartArm(ArmTask::kCancelStow, std::move(steps));
+    }
+    const auto state = sequence_ ? sequence_->Tick(sensors, &command) : manipulation::SequenceState::kDone;
+    if (state != manipulation::SequenceState::kRunning || input.time - cancel_time_ > options_.cancel_timeout) {
+      sequence_.reset();
+      Finish(BehaviorState::kCanceled);
+    }
+    command.base = {};
+    return command;
+  }
+  if (options_.max_duration > 0 && input.time - status_.started > options_.max_duration) {
+    Finish(BehaviorState::kFailed, "the transfer took longer than its time limit");
+    return command;
+  }
+  switch (phase_) {
+    case Phase::kPlanning:
+      if (first_bearing_pending_) {
+        first_bearing_pending_ = false;
+        const Eigen::Vector2d d = input.pose.head<2>() - table(site_).center;
+        bearing_ = std::atan2(d.y(), d.x());
+      }
+      if (plans_ >= options_.max_plans || !PlanLeg(input, mapper)) {
+        if (++plans_ > options_.max_plans) {
+          Finish(BehaviorState::kFailed, std::string("no path to the ") + SiteName(site_ == Site::kSource) +
+                                             " table; explore the house first");
+        }
+        break;
+      }
+      ++plans_;
+      phase_ = Phase::kApproaching;
+      if (!holding_) sub_phase_ = "approaching";
+      break;
+    case Phase::kApproaching: {
+      const auto& costmap = mapper.costmap();
+      const Eigen::Vector2d position = input.pose.head<2>();
+      if (!planning::PathIsClear(costmap, follower_.path(), follower_.state().segment, position,
+                                 options_.escape_radius)) {
+        phase_ = Phase::kPlanning;
+        break;
+      }
+      command.base = follower_.Compute(input.pose, input.previous, costmap.DistanceAt(position), input.dt);
+      const double remaining = follower_.state().remaining;
+      if (remaining < best_remaining_ - options_.stuck_progress) {
+        best_remaining_ = remaining;
+        progress_time_ = input.time;
+      } else if (input.time - progress_time_ > options_.stuck_timeout) {
+        phase_ = Phase::kPlanning;
+        command.base = {};
+      }
+      if (follower_.state().goal_reached) {
+        follower_.Clear();
+        goal_.reset();
+        ++plan_version_;
+        command.base = {};
+        StartDocking(bearing_, input);
+        staged_ = false;
+      }
+      break;
+    }
+    case Phase::kUndocking: {
+      const manipulation::TableEstimate& t = table(at_site_);
+      const double bearing = manipulation::DockBearingOf(t, input.pose, kinematics_.geometry());
+      if (phase_time_ < 0) {
+        phase_time_ = input.time;
+        undock_target_ = manipulation::StagingPose(t, bearing, options_.staging_offsets.front(),
+                                                   kinematics_.geometry(), options_.dock);
+      }
+      const manipulation::DockErrorValue e = manipulation::DockError(input.pose, undock_target_);
+      command.base = manipulation::DockVelocity(input.pose, undock_target_, options_.dock_control);
+      if (e.distance < options_.undock_tolerance || input.time - phase_time_ > options_.dock_timeout) {
+        command.base = {};
+        at_table_ = false;
+        phase_ = Phase::kPlanning;
+      }
+      break;
+    }
+    case Phase::kDocking: {
+      if (phase_time_ < 0) {
+        phase_time_ = input.time;
+        dock_best_time_ = input.time;
+      }
+      const manipulation::TableEstimate& t = table(site_);
+      at_table_ = true;
+      at_site_ = site_;
+      Eigen::Vector3d target;
+      manipulation::DockErrorValue e;
+      if (!staged_) {
+        target = staging_;
+        e = manipulation::DockError(input.pose, staging_);
+        if (e.distance < 0.03 && std::abs(e.yaw) < 0.05) staged_ = true;
+      } else {
+        const Eigen::Vector3d dock = manipulation::DockPose(t, bearing_, kinematics_.geometry(), options_.dock);
+        target = manipulation::OrbitTarget(t, input.pose, bearing_, options_.dock_control, kinematics_.geometry(),
+                                           options_.dock);
+        e = manipulation::DockError(input.pose, dock);
+      }
+      const double score = e.distance + 0.3 * std::abs(e.yaw);
+      if (score < dock_best_ - 0.005) {
+        dock_best_ = score;
+        dock_best_time_ = input.time;
+      }
+      const bool stalled = input.time - dock_best_time_ > options_.dock_stall_time;
+      if (!staged_ && stalled) {
+        staged_ = true;  // go in from here
+        dock_best_ = 1e9;
+        dock_best_time_ = input.time;
+      } else if ((staged_ && (e.within(options_.dock_control) || stalled)) ||
+                 input.time - phase_time_ > options_.dock_timeout) {
+        command.base = {};
+        const bool still = std::hypot(input.measured.forward, input.measured.lateral) < options_.settle_speed &&
+                           std::abs(input.measured.yaw_rate) < 0.05;
+        if (still) {
+          StartScan(site_ == Site::kSource ? ScanPurpose::kSource : ScanPurpose::kTarget, input);
+        }
+        break;
+      }
+      command.base = manipulation::DockVelocity(input.pose, target, options_.dock_control);
+      break;
+    }
+    case Phase::kScanning: {
+      const int scans = 1 + static_cast<int>(options_.detail_pans.size());
+      const bool wide = scan_index_ == 0;
+      const double pan = base_pan_ + (wide ? 0.0 : options_.detail_pans[static_cast<size_t>(scan_index_ - 1)]);
+      command.casing_pan = pan;
+      if (scan_requested_) {
+        if (sensors.depth) {
+          clouds_.push_back({*sensors.depth, input.pose});
+          scan_requested_ = false;
+          ++scan_index_;
+          phase_time_ = input.time;
+          if (scan_index_ >= scans) Analyse(input);
+        } else if (input.time - phase_time_ > options_.depth_timeout) {
+          scan_requested_ = false;
+          phase_time_ = input.time;
+        }
+      } else {
+        const bool settled = std::abs(WrapAngle(sensors.casing_pan - pan)) < options_.pan_tolerance;
+        const bool still = std::hypot(input.measured.forward, input.measured.lateral) < options_.settle_speed &&
+                           std::abs(input.measured.yaw_rate) < 0.05;
+        if ((settled && still) || input.time - phase_time_ > options_.pan_timeout) {
+          command.depth_view_angle = wide ? options_.wide_view : options_.detail_view;
+          scan_requested_ = true;
+          phase_time_ = input.time;
+        }
+      }
+      break;
+    }
+    case Phase::kArm: {
+      if (!sequence_) break;
+      const auto state = sequence_->Tick(sensors, &command);
+      if (arm_task_ == ArmTask::kPlace && sequence_->step_index() > 2) holding_ = false;
+      if (state != manipulation::SequenceState::kRunning) {
+        const std::string error = sequence_->error();
+        ArmFinished(input, state == manipulation::SequenceState::kDone, error);
+      }
+      break;
+    }
+    case Phase::kDone: break;
+  }
+  UpdateStatus();
+  return command;
+}
+
+}  // namespace youbot::autonomy::missions

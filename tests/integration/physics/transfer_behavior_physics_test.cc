@@ -1,0 +1,193 @@
+// TransferObjects end to end in the MuJoCo world, through SimRobotIO only: the Autonomy
+// explores the default house (GPS_ALWAYS), identifies the tables, then moves the easy
+// table's objects onto the empty table. Ground truth is read only to score: every object
+// that started on the easy table must end on the empty table standing (tilt < 10 deg) or
+// still on the easy table, none on the floor; the reported outcomes must match the truth.
+// The default house's easy table has one object 5 cm from its centre, which the arm
+// cannot reach from any dock (manipulation README): it must be reported out of reach.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "server/autonomy/autonomy.h"
+#include "sim/scenario/generator.h"
+#include "sim/scenario/scenario.h"
+#include "sim/sim_robot_io.h"
+#include "sim/world/world.h"
+
+namespace youbot {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Outcome {
+  bool ran = false;
+  std::string failure;
+  int source_objects = 0;
+  int on_target_standing = 0;
+  int on_floor = 0;
+  int still_on_source = 0;
+  int reported_moved = 0;
+  double explore_time = 0.0, identify_time = 0.0, transfer_time = 0.0;
+  std::vector<autonomy::ObjectTransferReport> reports;
+  autonomy::BehaviorState state = autonomy::BehaviorState::kIdle;
+  std::string error;
+};
+
+Outcome RunTransfer(sim::Scenario scenario, double transfer_limit) {
+  Outcome out;
+  scenario.localization = sim::LocalizationMode::kGpsAlways;
+  std::string error;
+  auto world = sim::World::Create(scenario, &error);
+  if (!world) {
+    out.failure = error;
+    return out;
+  }
+  std::string source_name, target_name;
+  for (const sim::Table& t : scenario.tables) {
+    if (t.kind == sim::TableKind::kEasy) source_name = t.name;
+    if (t.kind == sim::TableKind::kEmpty) target_name = t.name;
+  }
+  sim::SimRobotIO io(*world);
+  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  enum class Stage { kExplore, kIdentify, kTransfer } stage = Stage::kExplore;
+  double stage_start = 0.0;
+  std::string last_phase;
+  a.StartExplore({});
+  while (!world->diverged()) {
+    const autonomy::SensorFrame& sensors = io.Tick();
+    a.Observe(sensors);
+    io.Command(a.Act(sensors));
+    const autonomy::BehaviorStatus& st = a.status();
+    if (stage == Stage::kTransfer && st.phase != last_phase) {
+      const autonomy::TransferProgress p = a.transfer_progress();
+      std::printf("  %7.1f s  %-22s item %d/%d attempt %d\n", world->time(), st.phase.c_str(), p.item, p.item_count,
+                  p.attempts);
+      if (last_phase == "verifying") {  // diagnostics: what the target holds now
+        for (const sim::ObjectTruth& t : world->Truth().objects) {
+          if (t.on_table == target_name) {
+            std::printf("             %s at (%.3f %.3f) tilt %.1f deg\n", t.name.c_str(), t.position.x(),
+                        t.position.y(), t.tilt * 180 / kPi);
+          }
+        }
+      }
+      last_phase = st.phase;
+    }
+    const double elapsed = world->time() - stage_start;
+    if (stage == Stage::kExplore) {
+      if (st.state == autonomy::BehaviorState::kSucceeded) {
+        out.explore_time = elapsed;
+        a.StartIdentifyTables();
+        stage = Stage::kIdentify;
+        stage_start = world->time();
+      } else if (st.state != autonomy::BehaviorState::kRunning || elapsed > 480.0) {
+        out.failure = "explore did not finish: " + st.error;
+        return out;
+      }
+    } else if (stage == Stage::kIdentify) {
+      if (st.state == autonomy::BehaviorState::kSucceeded) {
+        out.identify_time = elapsed;
+        autonomy::TransferRequest request;
+        for (const autonomy::TableReport& t : a.tables()) {
+          if (t.kind == autonomy::TableKind::kEasy) request.source_table_id = t.id;
+          if (t.kind == autonomy::TableKind::kEmpty) request.target_table_id = t.id;
+        }
+        if (request.source_table_id.empty() || request.target_table_id.empty()) {
+          out.failure = "identification found no easy or no empty table";
+          return out;
+        }
+        a.StartTransferObjects(request);
+        stage = Stage::kTransfer;
+        stage_start = world->time();
+      } else if (st.state != autonomy::BehaviorState::kRunning || elapsed > 600.0) {
+        out.failure = "identify did not finish: " + st.error;
+        return out;
+      }
+    } else if (st.state != autonomy::BehaviorState::kRunning || elapsed > transfer_limit) {
+      out.transfer_time = elapsed;
+      out.state = st.state;
+      out.error = st.error;
+      break;
+    }
+    io.StepControlPeriod();
+  }
+  out.ran = true;
+  out.reports = a.transfers();
+  for (const auto& r : out.reports) out.reported_moved += r.moved ? 1 : 0;
+  // Let everything come to rest, then score.
+  for (int i = 0; i < 20; ++i) {
+    io.Tick();
+    io.StepControlPeriod();
+  }
+  const sim::GroundTruth truth = world->Truth();
+  for (const sim::Object& o : scenario.objects) {
+    if (o.table != source_name) continue;
+    ++out.source_objects;
+    for (const sim::ObjectTruth& t : truth.objects) {
+      if (t.name != o.name) continue;
+      std::printf("  %-10s on '%s' tilt %.1f deg%s\n", t.name.c_str(), t.on_table.c_str(), t.tilt * 180 / kPi,
+                  t.on_floor ? " ON THE FLOOR" : "");
+      if (t.on_table == target_name && t.tilt < 10 * kPi / 180) ++out.on_target_standing;
+      if (t.on_table == source_name) ++out.still_on_source;
+    }
+  }
+  for (const sim::ObjectTruth& t : truth.objects) out.on_floor += t.on_floor ? 1 : 0;
+  return out;
+}
+
+void Print(const char* house, const Outcome& o) {
+  std::printf("%s: explore %.1f s, identify %.1f s, transfer %.1f s of sim time; %d of %d objects on the target "
+              "standing, %d still on the source, %d on the floor; reported moved %d\n",
+              house, o.explore_time, o.identify_time, o.transfer_time, o.on_target_standing, o.source_objects,
+              o.still_on_source, o.on_floor, o.reported_moved);
+  for (const auto& r : o.reports) {
+    std::printf("  object %d: %s after %d attempt(s)%s%s\n", r.index, r.moved ? "moved" : "not moved", r.attempts,
+                r.reason.empty() ? "" : ": ", r.reason.c_str());
+  }
+  if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
+}
+
+TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfTheDefaultHouse) {
+  const sim::ScenarioResult r = sim::LoadScenarioFile(sim::DefaultScenarioPath());
+  ASSERT_TRUE(r.scenario) << r.error;
+  const Outcome o = RunTransfer(*r.scenario, 900.0);
+  ASSERT_TRUE(o.ran) << o.failure;
+  Print("default house", o);
+  EXPECT_EQ(o.state, autonomy::BehaviorState::kSucceeded) << o.error;
+  EXPECT_EQ(o.on_floor, 0);
+  EXPECT_EQ(o.on_target_standing + o.still_on_source, o.source_objects);
+  EXPECT_EQ(o.reported_moved, o.on_target_standing);
+  // One object stands 5 cm from the centre, out of the arm's reach from any dock.
+  EXPECT_GE(o.on_target_standing, o.source_objects - 1);
+  int out_of_reach = 0;
+  for (const auto& rep : o.reports) out_of_reach += rep.reason.find("out of reach") != std::string::npos ? 1 : 0;
+  EXPECT_EQ(o.on_target_standing + out_of_reach, o.source_objects);
+}
+
+// Generated houses, when YOUBOT_TRANSFER_SEEDS lists seeds (e.g. "1,2,3"); a figure run,
+// not part of the default suite's expectations beyond "none on the floor".
+TEST(TransferBehaviorPhysicsTest, GeneratedHousesFromTheEnvironment) {
+  const char* seeds = std::getenv("YOUBOT_TRANSFER_SEEDS");
+  if (seeds == nullptr || *seeds == '\0') GTEST_SKIP() << "set YOUBOT_TRANSFER_SEEDS=1,2,3 to run";
+  std::string list = seeds;
+  size_t start = 0;
+  while (start < list.size()) {
+    const size_t end = list.find(',', start);
+    const uint32_t seed = static_cast<uint32_t>(std::stoul(list.substr(start, end - start)));
+    const Outcome o = RunTransfer(sim::GenerateHouse(seed), 900.0);
+    ASSERT_TRUE(o.ran) << "seed " << seed << ": " << o.failure;
+    Print(("seed " + std::to_string(seed)).c_str(), o);
+    EXPECT_EQ(o.on_floor, 0) << "seed " << seed;
+    EXPECT_EQ(o.reported_moved, o.on_target_standing) << "seed " << seed;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+}
+
+}  // namespace
+}  // namespace youbot
