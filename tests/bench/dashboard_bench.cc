@@ -6,13 +6,25 @@
 // 0-viewer phase of the same round. Viewer 0 parses every frame (rate, latency, what
 // full grids would have cost); the others only count bytes.
 //
+// CPU: the gateway's io thread (named "yb-dashboard" by the server) and the test viewers'
+// thread are read from /proc/self/task/*/stat per phase; what the rest of the process used
+// (the sim thread and the autonomy, the gRPC threads idle) is divided by the sim time it
+// advanced: CPU per sim second, which load from other processes does not change the way it
+// changes the real-time factor.
+//
 // Latency is publish_wall_time (stamped when the gateway takes a snapshot from the Hub,
 // within one 5 ms poll of the sim publishing it) to the moment the viewer has read the
 // frame, both on this host's clock.
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
+#include <dirent.h>
+#include <fstream>
 #include <memory>
+#include <pthread.h>
+#include <sstream>
+#include <unistd.h>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -41,6 +53,45 @@ using Clock = std::chrono::steady_clock;
 double WallNow() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
+
+// CPU seconds (user + system) of this process's threads named `name`.
+double ThreadCpuSeconds(const std::string& name) {
+  double total = 0;
+  const double tick = static_cast<double>(sysconf(_SC_CLK_TCK));
+  DIR* dir = opendir("/proc/self/task");
+  if (!dir) return 0;
+  while (dirent* e = readdir(dir)) {
+    if (e->d_name[0] == '.') continue;
+    const std::string base = std::string("/proc/self/task/") + e->d_name;
+    std::ifstream comm(base + "/comm");
+    std::string c;
+    if (!std::getline(comm, c) || c != name) continue;
+    std::ifstream stat(base + "/stat");
+    std::string line;
+    if (!std::getline(stat, line)) continue;
+    const size_t close = line.rfind(')');  // the comm may hold spaces
+    if (close == std::string::npos) continue;
+    std::istringstream rest(line.substr(close + 2));
+    std::string field;
+    double utime = 0, stime = 0;
+    for (int i = 3; i <= 15 && rest >> field; ++i) {  // fields 14, 15: utime, stime
+      if (i == 14) utime = std::stod(field);
+      if (i == 15) stime = std::stod(field);
+    }
+    total += (utime + stime) / tick;
+  }
+  closedir(dir);
+  return total;
+}
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+constexpr char kGatewayThread[] = "yb-dashboard";
+constexpr char kViewerThread[] = "bench-viewers";
 
 struct Counters {
   std::atomic<uint64_t> bytes{0};
@@ -110,6 +161,9 @@ struct Phase {
   double rtf = 0;
   double fps = 0, pose_fps = 0, bytes_per_viewer = 0, full_grid_bytes = 0;
   double p50 = 0, p99 = 0;
+  double gateway_cpu = 0;  // share of one core
+  double viewer_cpu = 0;   // the test viewers' thread, share of one core
+  double sim_cpu_per_sim_s = 0;  // the rest of the process, CPU s per sim s
 };
 
 double Median(std::vector<double> v) { return Quantile(std::move(v), 0.5); }
@@ -151,7 +205,10 @@ bool RunDashboard(const BenchOptions& options) {
 
   net::io_context ioc;
   auto guard = net::make_work_guard(ioc);
-  std::thread io([&] { ioc.run(); });
+  std::thread io([&] {
+    pthread_setname_np(pthread_self(), kViewerThread);
+    ioc.run();
+  });
 
   const std::vector<int> counts = {0, 1, 10, 50};
   const int rounds = options.quick ? 1 : 5;
@@ -180,32 +237,39 @@ bool RunDashboard(const BenchOptions& options) {
       }
       // Let the initial frames (scene, full map) pass, then measure.
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      std::vector<uint64_t> b0, f0, p0, g0;
+      std::vector<uint64_t> b0, f0, p0, gb0;
       for (auto& v : viewers) {
         b0.push_back(v->counters().bytes);
         f0.push_back(v->counters().frames);
         p0.push_back(v->counters().poses);
-        g0.push_back(v->counters().full_grid_bytes);
+        gb0.push_back(v->counters().full_grid_bytes);
         std::lock_guard lock(v->counters().mu);
         v->counters().latency.clear();
       }
       const double s0 = sim_time();
+      const double g0 = ThreadCpuSeconds(kGatewayThread), v0 = ThreadCpuSeconds(kViewerThread);
+      const double c0 = ProcessCpuSeconds();
       const auto w0 = Clock::now();
       std::this_thread::sleep_for(std::chrono::duration<double>(phase_s));
       const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
       Phase ph;
-      ph.rtf = (sim_time() - s0) / wall;
+      const double sim_s = sim_time() - s0;
+      ph.rtf = sim_s / wall;
+      const double g = ThreadCpuSeconds(kGatewayThread) - g0, v = ThreadCpuSeconds(kViewerThread) - v0;
+      ph.gateway_cpu = g / wall;
+      ph.viewer_cpu = v / wall;
+      if (sim_s > 0) ph.sim_cpu_per_sim_s = (ProcessCpuSeconds() - c0 - g - v) / sim_s;
       if (n > 0) {
-        Counters& c0 = viewers[0]->counters();
-        ph.fps = (c0.frames - f0[0]) / wall;
-        ph.pose_fps = (c0.poses - p0[0]) / wall;
-        ph.full_grid_bytes = (c0.full_grid_bytes - g0[0]) / wall;
+        Counters& cv = viewers[0]->counters();
+        ph.fps = (cv.frames - f0[0]) / wall;
+        ph.pose_fps = (cv.poses - p0[0]) / wall;
+        ph.full_grid_bytes = (cv.full_grid_bytes - gb0[0]) / wall;
         double bytes = 0;
         for (size_t i = 0; i < viewers.size(); ++i) bytes += viewers[i]->counters().bytes - b0[i];
         ph.bytes_per_viewer = bytes / wall / n;
-        std::lock_guard lock(c0.mu);
-        ph.p50 = Quantile(c0.latency, 0.5);
-        ph.p99 = Quantile(c0.latency, 0.99);
+        std::lock_guard lock(cv.mu);
+        ph.p50 = Quantile(cv.latency, 0.5);
+        ph.p99 = Quantile(cv.latency, 0.99);
       }
       results[ci].push_back(ph);
       for (auto& v : viewers) net::post(ioc, [v] { v->Close(); });
@@ -242,6 +306,16 @@ bool RunDashboard(const BenchOptions& options) {
   for (size_t ci = 1; ci < counts.size(); ++ci)
     table.Add("real-time factor ratio, " + std::to_string(counts[ci]) + " viewers / 0, same round",
               ratio(ci), "");
+  const double sim_cpu0 = med(0, &Phase::sim_cpu_per_sim_s);
+  table.Add("sim + autonomy CPU per sim second, 0 viewers", sim_cpu0, "s/s");
+  for (size_t ci = 1; ci < counts.size(); ++ci)
+    table.Add("sim + autonomy CPU per sim second, " + std::to_string(counts[ci]) + " viewers",
+              med(ci, &Phase::sim_cpu_per_sim_s), "s/s", "0 viewers", sim_cpu0);
+  for (size_t ci = 0; ci < counts.size(); ++ci) {
+    const std::string of = ", " + std::to_string(counts[ci]) + " viewers";
+    table.Add("gateway io thread CPU" + of, 100 * med(ci, &Phase::gateway_cpu), "% core");
+    table.Add("test viewers' thread CPU" + of, 100 * med(ci, &Phase::viewer_cpu), "% core");
+  }
   for (size_t ci = 1; ci < counts.size(); ++ci) {
     const std::string of = " (" + std::to_string(counts[ci]) + " connected)";
     table.Add("frames/s to one viewer" + of, med(ci, &Phase::fps), "1/s");
@@ -254,6 +328,10 @@ bool RunDashboard(const BenchOptions& options) {
   table.Print();
   const double drop50 = 1.0 - ratio(3);
   std::printf("real-time factor drop with 50 viewers: %.1f %% (bar: < 5 %%)\n", 100 * drop50);
+  std::printf("per-round ratios 50 viewers / 0:");
+  for (size_t r = 0; r < results[3].size() && r < results[0].size(); ++r)
+    if (results[0][r].rtf > 0) std::printf(" %.3f", results[3][r].rtf / results[0][r].rtf);
+  std::printf("\n");
   return rtf0 > 0;
 }
 
