@@ -7,6 +7,7 @@
 // from the side-on grasp dock, the pick must succeed.
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -127,16 +128,19 @@ TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
 // plan is made from the believed poses (the dock and the estimate), the robot is elsewhere.
 // Each case must still leave the object standing on the table, further out, nothing else
 // disturbed; when it is still out of reach a second nudge is planned from a fresh estimate.
-// The figures say how far out it got and whether it is graspable then.
+// The figures say how far out it got and whether it is graspable then. Re-planned from the
+// pose reached, the object must end graspable.
 TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
   struct Case {
     Eigen::Vector3d base_error;    // true base pose minus the believed one (x, y in the base frame, yaw)
     Eigen::Vector2d object_error;  // estimate minus the true centre (map frame)
+    bool replan = false;           // re-plan with PlanNudge from the pose reached (known)
   };
   const Case cases[] = {{{0.01, 0.0, 0.0}, {0.0, 0.0}},   {{-0.01, 0.0, 0.0}, {0.0, 0.0}},
                         {{0.0, 0.01, 0.0}, {0.0, 0.0}},   {{0.0, -0.01, 0.0}, {0.0, 0.0}},
                         {{0.0, 0.0, 0.02}, {0.0, 0.0}},   {{0.0, 0.0, -0.02}, {0.0, 0.0}},
-                        {{0.0, 0.0, 0.0}, {0.005, 0.005}}, {{0.0, 0.0, 0.0}, {-0.005, -0.005}}};
+                        {{0.0, 0.0, 0.0}, {0.005, 0.005}}, {{0.0, 0.0, 0.0}, {-0.005, -0.005}},
+                        {{0.0, -0.01, 0.0}, {0.0, 0.0}, true}, {{0.0, 0.0, -0.02}, {0.0, 0.0}, true}};
   const ArmKinematics k;
   const ArmMotionPlanner planner(k);
   int graspable = 0;
@@ -169,7 +173,7 @@ TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
         const Eigen::Vector3d dock = DockPose(table_, DockBearing(table_, believed));
         if (PlanGrasp(believed, dock, table_, planner, home).ok) break;
       }
-      const NudgePlan plan = ChooseNudge(believed, others, table_, planner, home);
+      NudgePlan plan = ChooseNudge(believed, others, table_, planner, home);
       if (!plan.ok && nudges > 0) {
         std::printf("no second nudge: %s\n", plan.reason.c_str());
         break;
@@ -177,11 +181,16 @@ TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
       ASSERT_TRUE(plan.ok) << "nudge " << nudges + 1 << " with the base off by " << c.base_error.transpose()
                            << ", the estimate by " << c.object_error.transpose() << ", the object "
                            << FromCentre(world_->Truth().objects[index].position) << " m out: " << plan.reason;
-      if (nudges == 0) planned = plan.expected_distance;
       const Eigen::Vector3d actual = BaseToMap(plan.base_pose, {c.base_error.x(), c.base_error.y(), 0}) +
                                      Eigen::Vector3d(0, 0, plan.base_pose.z() + c.base_error.z());
       Teleport({actual.x(), actual.y(), actual.z()});
       Settle(5);
+      if (c.replan) {
+        NudgePlan again = PlanNudge(believed, others, table_, actual, planner, home);
+        ASSERT_TRUE(again.ok) << "from the pose reached: " << again.reason;
+        plan = std::move(again);
+      }
+      if (nudges == 0) planned = plan.expected_distance;
       const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
       ASSERT_TRUE(to_above.ok) << to_above.error;
       ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
@@ -204,9 +213,13 @@ TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
     const Eigen::Vector3d dock = DockPose(table_, DockBearing(table_, now));
     const bool can_grasp = PlanGrasp(now, dock, table_, planner, home).ok;
     graspable += can_grasp;
-    std::printf("base off by (%+.3f, %+.3f) m %+.2f rad, estimate off by (%+.3f, %+.3f) m: %.3f -> %.3f m from the "
+    // Re-planned from the pose reached (the behaviour knows where it stopped): as good as a
+    // perfect dock.
+    if (c.replan) EXPECT_TRUE(can_grasp);
+    std::printf("base off by (%+.3f, %+.3f) m %+.2f rad%s, estimate off by (%+.3f, %+.3f) m: %.3f -> %.3f m from the "
                 "centre (planned %.3f; %.3f after the first nudge, %d nudges), tilt %.2f deg, %s\n",
-                c.base_error.x(), c.base_error.y(), c.base_error.z(), c.object_error.x(), c.object_error.y(),
+                c.base_error.x(), c.base_error.y(), c.base_error.z(), c.replan ? " (re-planned there)" : "",
+                c.object_error.x(), c.object_error.y(),
                 FromCentre(start.objects[index].position), FromCentre(o.position), planned, first, nudges,
                 o.tilt * 180 / kPi, can_grasp ? "graspable" : "NOT graspable");
     EXPECT_EQ(o.on_table, table_name_);
