@@ -24,6 +24,25 @@ namespace {
 class NudgePhysicsTest : public TableFixture {
  protected:
   void SetUp() override { LoadDefaultHouse(sim::TableKind::kEasy); }
+
+  // From the measured joints: to above the object, the nudge steps, then the arm straight up
+  // (before the base moves); the arm's world from the plan's base pose.
+  void RunNudge(const ArmMotionPlanner& planner, const NudgePlan& plan) {
+    const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
+    ASSERT_TRUE(to_above.ok) << to_above.error;
+    ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
+    ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
+    const JointVector q = io_->Tick().arm.joints;
+    const MotionResult up = planner.JointMove(q, {q[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
+    ASSERT_TRUE(up.ok) << up.error;
+    ArmStep rise;
+    rise.kind = ArmStep::Kind::kTrajectory;
+    rise.name = "up";
+    rise.trajectory = up.trajectory;
+    ArmSequence raise({rise});
+    ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
+    Settle(20);
+  }
 };
 
 TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
@@ -60,22 +79,8 @@ TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {
   ASSERT_TRUE(plan.ok) << plan.reason;
   Teleport(plan.base_pose);
   Settle(5);
-  const JointVector now = io_->Tick().arm.joints;
-  const MotionResult to_above = planner.JointMove(now, plan.q_above, WorldAt(plan.base_pose));
-  ASSERT_TRUE(to_above.ok) << to_above.error;
-  ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
-  ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
-  // Arm back up before the base moves.
-  const JointVector after_nudge = io_->Tick().arm.joints;
-  const MotionResult up = planner.JointMove(after_nudge, {after_nudge[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
-  ASSERT_TRUE(up.ok) << up.error;
-  ArmStep rise;
-  rise.kind = ArmStep::Kind::kTrajectory;
-  rise.name = "up";
-  rise.trajectory = up.trajectory;
-  ArmSequence raise({rise});
-  ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
-  Settle(20);
+  RunNudge(planner, plan);
+  ASSERT_FALSE(HasFatalFailure());
 
   const sim::GroundTruth mid = world_->Truth();
   const sim::ObjectTruth pushed = mid.objects[index];
@@ -191,20 +196,8 @@ TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
         plan = std::move(again);
       }
       if (nudges == 0) planned = plan.expected_distance;
-      const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
-      ASSERT_TRUE(to_above.ok) << to_above.error;
-      ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
-      ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
-      const JointVector q = io_->Tick().arm.joints;
-      const MotionResult up = planner.JointMove(q, {q[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
-      ASSERT_TRUE(up.ok) << up.error;
-      ArmStep rise;
-      rise.kind = ArmStep::Kind::kTrajectory;
-      rise.name = "up";
-      rise.trajectory = up.trajectory;
-      ArmSequence raise({rise});
-      ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
-      Settle(20);
+      RunNudge(planner, plan);
+      ASSERT_FALSE(HasFatalFailure());
       if (nudges == 0) first = FromCentre(world_->Truth().objects[index].position);
     }
     const sim::GroundTruth end = world_->Truth();
