@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # `make run`: starts youbot-server on the default house at real time, waits until it is
-# healthy, prints the dashboard URL and the gRPC address, runs the demo mission, then
-# keeps the server in the foreground until Ctrl-C, which stops it cleanly.
+# healthy, prints the dashboard URL and the gRPC address, runs the demo mission (explore,
+# identify the tables, transfer the easy table's objects onto the empty one, scored by
+# clients/python/scenarios/transfer_default_house.py), then keeps the server in the
+# foreground until Ctrl-C, which stops it cleanly. When the server has no transfer
+# behaviour built in yet, the demo explores and identifies and says so.
 #
 # Env: BUILD_DIR (default build), GRPC_PORT (50051), HTTP_PORT (8080), YOUBOT_SERVER (the
 # binary, default: found under BUILD_DIR), YOUBOT_TOKEN (optional --token),
-# DEMO (1 = run the demo mission, 0 = skip it), SPEED (1).
+# DEMO (1 = the full demo mission, drive = the short scripted drive, 0 = none), SPEED (1),
+# DEMO_TIMEOUT (wall s the demo mission may take, 3600).
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -92,10 +96,25 @@ cat <<EOF
 
 EOF
 
-if [[ "${DEMO:-1}" != "0" ]]; then
-  echo "run_demo: demo mission (clients/python/scenarios/demo_drive.py)"
+demo="${DEMO:-1}"
+if [[ "$demo" == "drive" ]]; then
+  echo "run_demo: demo drive (clients/python/scenarios/demo_drive.py)"
   "$python" "$repo/clients/python/scenarios/demo_drive.py" --target "$grpc_addr" --no-reset \
-    || echo "run_demo: the demo mission did not pass; the server keeps running" >&2
+    || echo "run_demo: the demo drive did not pass; the server keeps running" >&2
+elif [[ "$demo" != "0" ]]; then
+  echo "run_demo: demo mission: explore, identify tables, transfer from the easy table"
+  echo "run_demo:   (clients/python/scenarios/transfer_default_house.py; watch it on the dashboard)"
+  report="$(mktemp -t youbot-demo.XXXXXX.json)"
+  if "$python" "$repo/clients/python/scenarios/transfer_default_house.py" --target "$grpc_addr" \
+      --timeout "${DEMO_TIMEOUT:-3600}" --report "$report"; then
+    echo "run_demo: the demo mission passed"
+  elif [[ -s "$report" ]] && "$python" -c 'import json, sys; sys.exit(0 if json.load(open(sys.argv[1])).get("info", {}).get("transfer_available") is False else 1)' "$report"; then
+    echo "run_demo: explored and identified the tables; transfer is not available in this server yet" \
+         "(the transfer behaviour is not built in)" >&2
+  else
+    echo "run_demo: the demo mission did not pass; the server keeps running" >&2
+  fi
+  rm -f "$report"
 fi
 
 echo

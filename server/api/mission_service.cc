@@ -4,6 +4,7 @@
 #include "server/missions/explore_mission.h"
 #include "server/missions/identify_tables_mission.h"
 #include "server/missions/scripted_drive.h"
+#include "server/missions/transfer_objects_mission.h"
 
 namespace youbot::server::api {
 namespace {
@@ -12,6 +13,24 @@ constexpr auto kPoll = std::chrono::milliseconds(100);
 
 grpc::Status CheckRequestId(const std::string& id) {
   return CheckLength("request_id", id, MissionRunner::kMaxRequestIdBytes);
+}
+
+// One end ("source" or "target") of a TransferObjectsRequest: `<end>_kind` (unset or
+// UNSPECIFIED keeps *kind's default) or `<end>_table_id`.
+grpc::Status ReadTableEnd(const std::string& end, bool has_kind, v1::TableKind value, bool has_id,
+                          const std::string& id, const char* kinds, v1::TableKind* kind,
+                          std::string* table_id) {
+  if (has_kind) {
+    if (!v1::TableKind_IsValid(value))
+      return Invalid(end + "_kind: unknown value " + std::to_string(value) + "; use " + kinds);
+    if (value != v1::TABLE_KIND_UNSPECIFIED) *kind = value;
+  }
+  if (has_id) {
+    if (id.empty())
+      return Invalid(end + "_table_id is empty: give a table id from ListTables, or use " + end + "_kind");
+    *table_id = id;
+  }
+  return grpc::Status::OK;
 }
 
 grpc::Status CheckId(const std::string& id) {
@@ -49,11 +68,32 @@ grpc::Status MissionServiceImpl::IdentifyTables(grpc::ServerContext* ctx,
 
 grpc::Status MissionServiceImpl::TransferObjects(grpc::ServerContext* ctx,
                                                  const v1::TransferObjectsRequest* req,
-                                                 v1::Mission*) {
+                                                 v1::Mission* resp) {
   if (auto s = CheckAuth(c_.auth, ctx); !s.ok()) return s;
-  return {grpc::StatusCode::UNIMPLEMENTED,
-          "TransferObjects is not implemented in this server version yet; Explore, "
-          "IdentifyTables and ScriptedDrive are available"};
+  if (auto s = CheckRequestId(req->request_id()); !s.ok()) return s;
+  TransferSelection selection;
+  if (auto s = ReadTableEnd("source", req->source_case() == v1::TransferObjectsRequest::kSourceKind,
+                            req->source_kind(),
+                            req->source_case() == v1::TransferObjectsRequest::kSourceTableId,
+                            req->source_table_id(), "EASY or HARD", &selection.source_kind,
+                            &selection.source_table_id);
+      !s.ok())
+    return s;
+  if (auto s = ReadTableEnd("target", req->target_case() == v1::TransferObjectsRequest::kTargetKind,
+                            req->target_kind(),
+                            req->target_case() == v1::TransferObjectsRequest::kTargetTableId,
+                            req->target_table_id(), "EMPTY", &selection.target_kind,
+                            &selection.target_table_id);
+      !s.ok())
+    return s;
+  const bool full_chain = req->full_chain();
+  std::vector<autonomy::TableReport> tables;
+  const grpc::Status identified = c_.runner.RequireIdentifiedTables(&tables);
+  if (auto s = CheckTransferStart(selection, full_chain, identified, tables); !s.ok()) return s;
+  return c_.runner.StartMission(
+      v1::TRANSFER_OBJECTS, req->request_id(),
+      [selection, full_chain] { return std::make_unique<TransferObjectsTask>(selection, full_chain); },
+      resp);
 }
 
 grpc::Status MissionServiceImpl::ScriptedDrive(grpc::ServerContext* ctx,

@@ -7,6 +7,7 @@
 #include "server/missions/explore_mission.h"
 #include "server/missions/identify_tables_mission.h"
 #include "server/missions/scripted_drive.h"
+#include "server/missions/transfer_objects_mission.h"
 #include "server/runtime/limits.h"
 #include "sim/scenario/generator.h"
 
@@ -185,24 +186,40 @@ v1::CommandReply CommandHandler::Execute(const std::string& text) {
     return finish(st, "mission " + m.id() + " started");
   }
   if (command == "start_transfer_objects") {
+    // The same checks and answers as MissionService.TransferObjects.
     std::string request_id;
     if (auto s = String(j, "request_id", MissionRunner::kMaxRequestIdBytes, &request_id); !s.ok())
       return finish(s, "");
+    TransferSelection selection;
     for (const char* key : {"source", "target"}) {
+      const bool source = std::string(key) == "source";
       std::string kind;
       if (auto s = String(j, key, 16, &kind); !s.ok()) return finish(s, "");
       for (auto& c : kind) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-      const bool ok = kind.empty() || (std::string(key) == "source" ? (kind == "EASY" || kind == "HARD")
-                                                                    : kind == "EMPTY");
-      if (!ok)
-        return finish(Invalid(std::string(key) == "source" ? "source must be EASY or HARD"
-                                                           : "target must be EMPTY"), "");
+      if (kind.empty()) continue;
+      if (source && (kind == "EASY" || kind == "HARD")) {
+        selection.source_kind = kind == "EASY" ? v1::EASY : v1::HARD;
+      } else if (!source && kind == "EMPTY") {
+        selection.target_kind = v1::EMPTY;
+      } else {
+        return finish(Invalid(source ? "source must be EASY or HARD (or give source_table_id)"
+                                     : "target must be EMPTY (or give target_table_id)"), "");
+      }
     }
-    // The same answer as MissionService until this mission exists in the server.
-    return finish({grpc::StatusCode::UNIMPLEMENTED,
-                   "TransferObjects is not implemented in this server version yet; Explore, "
-                   "IdentifyTables and ScriptedDrive are available"},
-                  "");
+    if (auto s = String(j, "source_table_id", 1024, &selection.source_table_id); !s.ok())
+      return finish(s, "");
+    if (auto s = String(j, "target_table_id", 1024, &selection.target_table_id); !s.ok())
+      return finish(s, "");
+    const bool full_chain = Flag(j, "full_chain");
+    std::vector<autonomy::TableReport> tables;
+    const grpc::Status identified = runner_.RequireIdentifiedTables(&tables);
+    if (auto s = CheckTransferStart(selection, full_chain, identified, tables); !s.ok())
+      return finish(s, "");
+    v1::Mission m;
+    const grpc::Status st = runner_.StartMission(v1::TRANSFER_OBJECTS, request_id, [selection, full_chain] {
+      return std::make_unique<TransferObjectsTask>(selection, full_chain);
+    }, &m);
+    return finish(st, "mission " + m.id() + " started");
   }
   if (command == "cancel_mission") {
     std::string id;

@@ -3,8 +3,6 @@
 #include <algorithm>
 
 namespace youbot::server {
-namespace {
-
 v1::TableKind ToProto(autonomy::TableKind kind) {
   switch (kind) {
     case autonomy::TableKind::kEmpty: return v1::EMPTY;
@@ -13,6 +11,8 @@ v1::TableKind ToProto(autonomy::TableKind kind) {
     default: return v1::TABLE_KIND_UNSPECIFIED;
   }
 }
+
+namespace {
 
 v1::ObjectShape ToProto(autonomy::ObjectShapeGuess shape) {
   switch (shape) {

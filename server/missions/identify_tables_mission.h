@@ -28,6 +28,9 @@ class IdentifyTablesTask : public MissionTask {
   bool stopped_ = false;
 };
 
+// A table kind as the API's TableKind (kUnknown -> TABLE_KIND_UNSPECIFIED).
+v1::TableKind ToProto(autonomy::TableKind kind);
+
 // A table report as the API's TableObservation.
 void ToProto(const autonomy::TableReport& table, v1::TableObservation* out);
 

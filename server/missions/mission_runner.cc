@@ -107,9 +107,23 @@ std::optional<autonomy::CommandFrame> MissionRunner::Tick(MissionContext& ctx) {
     TouchLocked(*r);
   }
   if (m.state() == v1::CANCELING) {
-    r->task->Stop(ctx.autonomy);
+    // A cancelled task that still brings the robot to a safe state (arm stowing).
+    autonomy::CommandFrame command;
+    if (r->task->WindingDown(ctx.autonomy)) {
+      const std::string phase_before = m.phase();
+      r->task->WindDown(ctx, m, command);
+      command.base = {};
+      if (r->task->WindingDown(ctx.autonomy)) {
+        if (m.phase() != phase_before) TouchLocked(*r);
+        return command;
+      }
+    } else {
+      r->task->Stop(ctx.autonomy);
+    }
+    m.set_phase("canceled");
     FinishLocked(*r, v1::CANCELED, ctx.sim_time);
-    return autonomy::CommandFrame{};
+    command.base = {};
+    return command;
   }
   autonomy::CommandFrame command;
   const std::string phase_before = m.phase();
@@ -152,8 +166,14 @@ grpc::Status MissionRunner::Cancel(const std::string& id, autonomy::Autonomy& au
     TouchLocked(*r);
     if (r->task) r->task->Stop(autonomy);
     if (!reason.empty()) r->mission.set_error(reason);
-    r->mission.set_phase("canceled");
-    FinishLocked(*r, v1::CANCELED, sim_time);
+    if (r->task && r->started && r->task->WindingDown(autonomy)) {
+      // Stays CANCELING; Tick winds the task down and ends it CANCELED.
+      r->mission.set_phase("canceling: stowing");
+      TouchLocked(*r);
+    } else {
+      r->mission.set_phase("canceled");
+      FinishLocked(*r, v1::CANCELED, sim_time);
+    }
   }
   *out = r->mission;
   return grpc::Status::OK;

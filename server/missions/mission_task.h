@@ -33,6 +33,14 @@ class MissionTask {
                            autonomy::CommandFrame& command) = 0;
   // Stops the behaviour at once (cancel, e-stop, reset, divergence).
   virtual void Stop(autonomy::Autonomy& autonomy) = 0;
+  // After Stop on a cancel: true while the behaviour still needs control ticks to reach a
+  // safe state (a transfer stows the arm). The runner then keeps the mission CANCELING and
+  // calls WindDown every tick until this turns false. E-stop, reset and divergence do not
+  // wait for it.
+  virtual bool WindingDown(const autonomy::Autonomy&) const { return false; }
+  // One control tick while winding down: the arm/gripper commands and the phase. The
+  // runner keeps the base at rest whatever `command` says.
+  virtual void WindDown(MissionContext&, v1::Mission&, autonomy::CommandFrame&) {}
 };
 
 }  // namespace youbot::server

@@ -5,6 +5,7 @@
 #include <exception>
 #include <future>
 
+#include "server/missions/identify_tables_mission.h"
 #include "server/runtime/proto_convert.h"
 
 namespace youbot::server {
@@ -386,6 +387,8 @@ grpc::Status SimRunner::DoReset(ResetSpec spec) {
   last_tick_ms_ = 0.0;
   rtf_ = 0.0;
   published_map_version_ = 0;
+  published_tables_.clear();
+  tables_epoch_ = 0;
   Reanchor();
   if (estop_) StopBase();
 
@@ -491,6 +494,23 @@ grpc::Status SimRunner::RequireExploredMap() {
                             "in the IdentifyTablesRequest");
       },
       options_.command_timeout);
+}
+
+grpc::Status SimRunner::RequireIdentifiedTables(std::vector<autonomy::TableReport>* tables) {
+  auto copy = std::make_shared<std::vector<autonomy::TableReport>>();
+  grpc::Status st = Call(
+      [this, copy] {
+        if (!autonomy_) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no world yet");
+        if (autonomy_->tables().empty())
+          return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                              "no tables identified: run IdentifyTables first, or set full_chain "
+                              "in the TransferObjectsRequest");
+        *copy = autonomy_->tables();
+        return grpc::Status::OK;
+      },
+      options_.command_timeout);
+  if (st.ok() && tables) *tables = std::move(*copy);
+  return st;
 }
 
 grpc::Status SimRunner::StartMission(v1::MissionKind kind, const std::string& request_id,
@@ -613,16 +633,29 @@ void SimRunner::PublishPoses() {
 
 void SimRunner::PublishMap(bool force) {
   if (!autonomy_) return;
-  const uint64_t version = autonomy_->map_version();
-  if (version == 0 || version == published_map_version_) return;
+  if (autonomy_->map_version() == 0) return;
   const auto now = WallClock::now();
   if (!force && published_map_version_ != 0 &&
       Seconds(now - last_map_pub_) < options_.map_period)
     return;
+  // The last identification's tables ride along; a change of them is a new map version
+  // (the grid's version plus the number of table changes, so it only grows).
+  google::protobuf::RepeatedPtrField<v1::TableObservation> tables;
+  for (const auto& t : autonomy_->tables()) ToProto(t, tables.Add());
+  std::string fingerprint;
+  for (const auto& t : tables) fingerprint += t.SerializeAsString();
+  if (fingerprint != published_tables_) {
+    published_tables_ = std::move(fingerprint);
+    ++tables_epoch_;
+  }
+  const uint64_t version = autonomy_->map_version() + tables_epoch_;
+  if (version == published_map_version_) return;
   last_map_pub_ = now;
   published_map_version_ = version;
   auto snap = std::make_shared<v1::MapSnapshot>();
   ToProto(autonomy_->map(), autonomy_->pose(), snap.get());
+  snap->set_version(version);
+  *snap->mutable_tables() = std::move(tables);
   hub_.map.Publish(std::move(snap));
 }
 

@@ -103,6 +103,10 @@ class SimRunner {
   // identification that explored first, succeeded since the last Reset); otherwise
   // FAILED_PRECONDITION saying what to do.
   grpc::Status RequireExploredMap();
+  // OK when the current world's autonomy holds tables from an identification since the
+  // last Reset, copied into *tables when given; otherwise FAILED_PRECONDITION saying what
+  // to do.
+  grpc::Status RequireIdentifiedTables(std::vector<autonomy::TableReport>* tables = nullptr);
 
   grpc::Status StartMission(v1::MissionKind kind, const std::string& request_id,
                             TaskFactory factory, v1::Mission* out);
@@ -190,6 +194,8 @@ class SimRunner {
   WallClock::time_point last_pose_pub_{};
   WallClock::time_point last_map_pub_{};
   uint64_t published_map_version_ = 0;
+  std::string published_tables_;  // the tables in the last snapshot, serialized
+  uint64_t tables_epoch_ = 0;     // table changes since Reset, added to the map version
 };
 
 }  // namespace youbot::server

@@ -25,3 +25,8 @@ target_link_libraries(youbot_bench PRIVATE youbot_server_app)
 # generated houses, beside the nearest-frontier and report-strategy baselines.
 target_sources(youbot_bench PRIVATE explore_bench.cc)
 target_link_libraries(youbot_bench PRIVATE youbot_autonomy)
+
+# Suite "transfer" (transfer_bench.cc): the full chain (explore, identify, transfer from the
+# easy table) in the MuJoCo world, scored against the simulator's ground truth.
+target_sources(youbot_bench PRIVATE transfer_bench.cc)
+target_link_libraries(youbot_bench PRIVATE youbot_autonomy)

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     }
   }
   const std::vector<std::pair<std::string, std::function<bool(const youbot::bench::BenchOptions&)>>>
-      suites = {{"sim", youbot::bench::RunSimSpeed}, {"api", youbot::bench::RunApi}, {"slam", youbot::bench::RunSlam}, {"tables", youbot::bench::RunTables}, {"dashboard", youbot::bench::RunDashboard}, {"explore", youbot::bench::RunExplore}};
+      suites = {{"sim", youbot::bench::RunSimSpeed}, {"api", youbot::bench::RunApi}, {"slam", youbot::bench::RunSlam}, {"tables", youbot::bench::RunTables}, {"dashboard", youbot::bench::RunDashboard}, {"explore", youbot::bench::RunExplore}, {"transfer", youbot::bench::RunTransfer}};
   bool ok = true;
   for (const auto& [name, run] : suites) {
     if (!only.empty() && only != name) continue;

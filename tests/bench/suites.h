@@ -18,6 +18,7 @@ bool RunApi(const BenchOptions& options);  // api_bench.cc: gRPC callers, Stream
 bool RunSlam(const BenchOptions& options);  // slam_bench.cc: CARMEN logs, facade ATE and tick cost
 bool RunTables(const BenchOptions& options);  // tables_bench.cc: IdentifyTables after exploring
 bool RunExplore(const BenchOptions& options);  // explore_bench.cc: Explore beside two baselines
+bool RunTransfer(const BenchOptions& options);  // transfer_bench.cc: explore, identify, transfer
 
 }  // namespace youbot::bench
 

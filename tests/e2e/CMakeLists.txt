@@ -23,3 +23,12 @@ foreach(_file IN LISTS _modules)
     LABELS e2e
     ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endforeach()
+
+# test_transfer: the whole chain on the default house takes long at --speed 0; while the
+# server has no transfer behaviour built in, its transfer scoring is skipped with the
+# reason, and ctest reports the entry as skipped (not passed).
+if(TEST e2e_test_transfer)
+  set_tests_properties(e2e_test_transfer PROPERTIES
+    TIMEOUT 3600
+    SKIP_REGULAR_EXPRESSION "[0-9]+ passed, 0 failed, [0-9]+ skipped")
+endif()

@@ -1,6 +1,7 @@
 // Handlers of the MissionService verbs: start, follow with a progress line, list, wait.
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <iostream>
 
@@ -129,7 +130,10 @@ int Started(Session& session, const Args& args, const v1::Mission& mission) {
 }
 
 // "easy"/"hard"/"empty" as a table kind, or nothing when the text is a table id.
-std::optional<v1::TableKind> TableKindOf(const std::string& text) {
+// A table kind in any case (easy, EASY), as the Python CLI and the dashboard take it;
+// anything else is a table id.
+std::optional<v1::TableKind> TableKindOf(std::string text) {
+  for (auto& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (text == "empty") return v1::EMPTY;
   if (text == "easy") return v1::EASY;
   if (text == "hard") return v1::HARD;

@@ -128,6 +128,10 @@ def fmt_mission(m) -> str:
     elif which == "transfer_objects":
         r = m.transfer_objects
         s += f"\n  moved {r.moved}, failed {r.failed}"
+        for o in r.objects:
+            s += f"\n  object {o.index}: {'moved' if o.moved else 'failed'}, {o.attempts} grasp attempt(s)"
+            if o.reason:
+                s += f" ({o.reason})"
     return s
 
 

@@ -653,7 +653,7 @@ class _Progress:
         if p.coverage:
             extra.append(f"{p.coverage:.1f} m²")
         if p.item_count:
-            extra.append(f"object {p.item}/{p.item_count}")
+            extra.append(f"object {p.item}/{p.item_count}" + (f", attempt {p.attempts}" if p.attempts else ""))
         if extra:
             desc += " (" + ", ".join(extra) + ")"
         self.bar.set_description_str(desc, refresh=False)

@@ -273,6 +273,106 @@ def score_explore(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
     return m
 
 
+# The placeholder's words when a server has no transfer behaviour built in.
+TRANSFER_NOT_BUILT = "not built"
+MAX_TILT_DEG = 10.0
+
+
+def add_transfer_args(ap: argparse.ArgumentParser) -> None:
+    """The options and bars of a transfer run (DESIGN.md: every object on the target
+    table, standing, none on the floor)."""
+    ap.add_argument("--mode", default=None, help="localization: GPS_ALWAYS, GPS_PERIODIC, NONE (a, b, c); default: the scenario's")
+    ap.add_argument("--source", default="EASY", help="EASY, HARD or a table id (default %(default)s)")
+    ap.add_argument("--steps", action="store_true",
+                    help="run Explore, IdentifyTables and TransferObjects one by one instead of one full-chain request")
+    ap.add_argument("--min-moved", type=float, default=1.0, metavar="F",
+                    help="share of the source table's objects that must end standing on the target (default %(default)s)")
+    ap.add_argument("--max-tilt", type=float, default=MAX_TILT_DEG, metavar="DEG",
+                    help="tilt from upright that still counts as standing (default %(default)s)")
+
+
+def _table_names(truth, kind: int) -> list[str]:
+    return [t.name for t in truth.tables if t.kind == kind]
+
+
+def transfer_available(m: "mission_pb2.Mission") -> bool:
+    """False when the mission failed because the server has no transfer behaviour yet."""
+    return not (m.state == mission_pb2.FAILED and TRANSFER_NOT_BUILT in m.error)
+
+
+def score_transfer(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
+    """Transfers the objects of args.source onto the empty table of the current world and
+    scores the result through GetGroundTruth. With args.steps it runs Explore and
+    IdentifyTables first, else one full-chain TransferObjects. Records run.metrics and
+    returns the transfer mission (None when an earlier step failed)."""
+    from ._proto import common_pb2
+
+    show = progress(args)
+    before = yb.ground_truth()
+    source = str(args.source).upper()
+    kind = common_pb2.TableKind.Value(source) if source in ("EASY", "HARD") else None
+    source_names = _table_names(before, kind) if kind is not None else []
+    target_names = _table_names(before, common_pb2.EMPTY)
+    on_source = [o.name for o in before.objects if o.on_table in source_names]
+    run.metrics["objects_on_source"] = len(on_source)
+    t_wall = time.monotonic()
+    sim0 = before.sim_time
+    phases: list[str] = []
+    if args.steps:
+        m = yb.explore(progress=show, timeout=args.timeout)
+        run.mission(m)
+        if not run.check("explore succeeded", m.state == mission_pb2.SUCCEEDED, state_name(m), "SUCCEEDED"):
+            return None
+        m = yb.identify_tables(progress=show, timeout=args.timeout)
+        run.mission(m)
+        if not run.check("tables identified", m.state == mission_pb2.SUCCEEDED, state_name(m), "SUCCEEDED"):
+            return None
+    m = yb.transfer_objects(args.source, full_chain=not args.steps, progress=show, timeout=args.timeout,
+                            on_update=lambda u: phases.append(u.phase))
+    wall = time.monotonic() - t_wall
+    after = yb.ground_truth()
+    s = run.mission(m)
+    available = transfer_available(m)
+    run.metrics["transfer_available"] = available
+    if not available:
+        run.check("transfer behaviour available", False, m.error, "built into the server")
+        return m
+    if not args.steps:
+        run.check("full chain explored", any(p.startswith("exploring") for p in phases), "", "phase exploring: ...")
+        run.check("full chain identified", any(p.startswith("identifying") for p in phases), "", "phase identifying: ...")
+    run.check("mission succeeded", s.succeeded, state_name(m), "SUCCEEDED")
+    r = m.transfer_objects
+    max_tilt = math.radians(args.max_tilt)
+    standing = [o for o in after.objects if o.on_table in target_names and o.tilt < max_tilt and not o.on_floor]
+    moved = [o for o in standing if o.name in on_source]
+    on_floor = [o.name for o in after.objects if o.on_floor]
+    left = [o.name for o in after.objects if o.on_table in source_names]
+    n = max(1, len(on_source))
+    run.at_least("objects standing on the target", len(moved) / n, args.min_moved, "{:.2f}")
+    run.at_most("objects on the floor", float(len(on_floor)), 0.0, "{:.0f}")
+    run.check("source table empty", not left or args.min_moved < 1.0, ", ".join(left) or "empty", "empty")
+    run.check("result agrees with ground truth", r.moved == len(moved), f"{r.moved} reported, {len(moved)} true",
+              "equal")
+    attempts = [o.attempts for o in r.objects]
+    duration = m.finished_sim_time - m.created_sim_time
+    run.metrics.update({
+        "objects_moved_true": len(moved),
+        "objects_moved_reported": r.moved,
+        "objects_failed_reported": r.failed,
+        "objects_on_floor": len(on_floor),
+        "objects_left_on_source": len(left),
+        "first_try_grasps": sum(1 for a in attempts if a == 1),
+        "grasp_attempts": sum(attempts),
+        "mission_sim_s": duration,
+        "sim_s_per_object": duration / n,
+        "wall_time_s": wall,
+        "real_time_factor": (after.sim_time - sim0) / wall if wall > 0 else 0.0,
+        "max_tilt_deg": max((math.degrees(o.tilt) for o in after.objects if o.on_table in target_names), default=0.0),
+        "reasons": [o.reason for o in r.objects if not o.moved],
+    })
+    return m
+
+
 def run_scenario(report: Report, args, body) -> int:
     """Runs body(run_holder) and turns Ctrl-C and RPC errors into a failed run: prints the
     table, writes the report and returns the exit code (0, 1, 2 or 130)."""

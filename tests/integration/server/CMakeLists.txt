@@ -30,3 +30,16 @@ target_compile_definitions(youbot_identify_tables_integration_test PRIVATE
 gtest_discover_tests(youbot_identify_tables_integration_test
   PROPERTIES TIMEOUT 900 LABELS integration
   DISCOVERY_TIMEOUT 60)
+
+# TransferObjects on the default house (explore, identify, transfer from the easy table,
+# score against ground truth); skipped with the reason while the behaviour is not built.
+add_executable(youbot_transfer_objects_integration_test test_server.cc transfer_objects_test.cc)
+target_link_libraries(youbot_transfer_objects_integration_test PRIVATE
+  youbot_server_app youbot_sim GTest::gtest GTest::gtest_main)
+target_compile_definitions(youbot_transfer_objects_integration_test PRIVATE
+  YOUBOT_TEST_SCENARIO="${PROJECT_SOURCE_DIR}/sim/scenarios/default_house.json"
+  YOUBOT_TEST_WEB_ROOT="${PROJECT_SOURCE_DIR}/web"
+  YOUBOT_TEST_PROTO_ROOT="${PROJECT_SOURCE_DIR}/proto")
+gtest_discover_tests(youbot_transfer_objects_integration_test
+  PROPERTIES TIMEOUT 1800 LABELS integration
+  DISCOVERY_TIMEOUT 60)

@@ -231,6 +231,52 @@ TEST_F(DashboardTest, WebSocketCommandsFollowTheTokenRule) {
   EXPECT_TRUE(closed);
 }
 
+// start_transfer_objects answers like MissionService.TransferObjects: bad fields are
+// INVALID_ARGUMENT naming them, no tables is FAILED_PRECONDITION naming full_chain, and the
+// full chain starts a TRANSFER_OBJECTS mission that cancel_mission ends.
+TEST_F(DashboardTest, StartTransferObjectsChecksLikeTheRpc) {
+  WsClient ws(app_->http_port());
+  const std::string token = std::string(", \"token\": \"") + kToken + "\"}";
+  struct Case {
+    const char* fields;
+    const char* code;
+    const char* mentions;
+  };
+  const Case cases[] = {
+      {R"("source": "EMPTY")", "INVALID_ARGUMENT", "source"},
+      {R"("source": 3)", "INVALID_ARGUMENT", "source"},
+      {R"("target": "HARD")", "INVALID_ARGUMENT", "target"},
+      {R"("source_table_id": "tttttttttttttttttttttttttttttttttttttttttttttttttttttttttttttttttttt")",
+       "INVALID_ARGUMENT", "source_table_id"},
+      {R"("source": "easy", "target": "EMPTY")", "FAILED_PRECONDITION", "full_chain"},
+      {R"("source": "HARD")", "FAILED_PRECONDITION", "IdentifyTables"},
+  };
+  for (const Case& c : cases) {
+    ws.Send(std::string(R"({"command": "start_transfer_objects", )") + c.fields + token);
+    auto r = ws.Reply();
+    ASSERT_TRUE(r) << c.fields;
+    EXPECT_EQ(r->code(), c.code) << c.fields << ": " << r->message();
+    EXPECT_NE(r->message().find(c.mentions), std::string::npos) << c.fields << ": " << r->message();
+  }
+  // What the page's Transfer button sends (web/js/panel.js).
+  ws.Send(std::string(R"({"command": "start_transfer_objects", "source": "EASY", "target": "EMPTY", )"
+                      R"("full_chain": true, "request_id": "page-1")") + token);
+  auto r = ws.Reply();
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->ok()) << r->message();
+  v1::ListMissionsResponse list;
+  auto ctx = Ctx(false);
+  ASSERT_TRUE(mission_->ListMissions(ctx.get(), {}, &list).ok());
+  ASSERT_EQ(list.missions_size(), 1);
+  EXPECT_EQ(list.missions(0).kind(), v1::TRANSFER_OBJECTS);
+  EXPECT_EQ(list.missions(0).request_id(), "page-1");
+  ws.Send(std::string(R"({"command": "cancel_mission")") + token);
+  r = ws.Reply();
+  ASSERT_TRUE(r);
+  EXPECT_TRUE(r->ok()) << r->message();
+  EXPECT_EQ(WaitTerminal(list.missions(0).id()).state(), v1::CANCELED);
+}
+
 TEST_F(DashboardTest, AStalledViewerIsDroppedAndTheSimKeepsGoing) {
   // A viewer that never reads: its socket buffers fill, writes stall, it is dropped.
   net::io_context ioc;

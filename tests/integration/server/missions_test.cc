@@ -1,10 +1,13 @@
 // MissionService: scripted drive, explore wiring, idempotency, ABORTED, watch/wait/cancel,
-// unknown ids, UNIMPLEMENTED kinds and physics divergence.
+// unknown ids, TransferObjects' preconditions and validation, and physics divergence.
+#include <array>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include <mujoco/mujoco.h>
 
+#include "server/missions/transfer_objects_mission.h"
 #include "test_server.h"
 
 namespace youbot::test {
@@ -142,14 +145,261 @@ TEST_F(ServerTest, UnknownAndMissingIdsAreNotFoundAndInvalid) {
             grpc::StatusCode::INVALID_ARGUMENT);
 }
 
-TEST_F(ServerTest, IdentifyNeedsAMapFirstAndTransferIsUnimplementedForNow) {
+TEST_F(ServerTest, IdentifyNeedsAMapFirstAndTransferNeedsIdentifiedTables) {
   v1::Mission m;
   auto c1 = Ctx();
   grpc::Status st = mission_->IdentifyTables(c1.get(), {}, &m);
   EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << st.error_message();
   EXPECT_FALSE(st.error_message().empty());
+  // Before any identification: FAILED_PRECONDITION saying what to do, whatever the source.
+  for (const char* id : {"", "table-1"}) {
+    v1::TransferObjectsRequest req;
+    if (*id) req.set_source_table_id(id);
+    auto c = Ctx();
+    st = mission_->TransferObjects(c.get(), req, &m);
+    EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << st.error_message();
+    EXPECT_NE(st.error_message().find("IdentifyTables"), std::string::npos) << st.error_message();
+    EXPECT_NE(st.error_message().find("full_chain"), std::string::npos) << st.error_message();
+  }
+  v1::ListMissionsResponse list;
+  auto c3 = Ctx(false);
+  ASSERT_TRUE(mission_->ListMissions(c3.get(), {}, &list).ok());
+  EXPECT_EQ(list.missions_size(), 0) << "a refused start queues nothing";
+}
+
+TEST_F(ServerTest, TransferObjectsValidatesEveryFieldNamingIt) {
+  struct Case {
+    const char* name;
+    std::function<void(v1::TransferObjectsRequest&)> set;
+    const char* field;
+  };
+  const std::vector<Case> cases = {
+      {"unknown source enum", [](auto& r) { r.set_source_kind(static_cast<v1::TableKind>(42)); }, "source_kind"},
+      {"source EMPTY", [](auto& r) { r.set_source_kind(v1::EMPTY); }, "source_kind"},
+      {"unknown target enum", [](auto& r) { r.set_target_kind(static_cast<v1::TableKind>(-3)); }, "target_kind"},
+      {"target EASY", [](auto& r) { r.set_target_kind(v1::EASY); }, "target_kind"},
+      {"target HARD", [](auto& r) { r.set_target_kind(v1::HARD); }, "target_kind"},
+      {"empty source id", [](auto& r) { r.set_source_table_id(""); }, "source_table_id"},
+      {"empty target id", [](auto& r) { r.set_target_table_id(""); }, "target_table_id"},
+      {"oversized source id", [](auto& r) { r.set_source_table_id(std::string(65, 't')); }, "source_table_id"},
+      {"oversized target id", [](auto& r) { r.set_target_table_id(std::string(1000, 't')); }, "target_table_id"},
+      {"oversized request id", [](auto& r) { r.set_request_id(std::string(200, 'r')); }, "request_id"},
+  };
+  for (const Case& c : cases) {
+    for (bool full_chain : {false, true}) {
+      v1::TransferObjectsRequest req;
+      req.set_full_chain(full_chain);
+      c.set(req);
+      v1::Mission m;
+      auto ctx = Ctx();
+      const grpc::Status st = mission_->TransferObjects(ctx.get(), req, &m);
+      EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.name << ": " << st.error_message();
+      EXPECT_NE(st.error_message().find(c.field), std::string::npos) << c.name << ": " << st.error_message();
+    }
+  }
+  v1::ListMissionsResponse list;
+  auto ctx = Ctx(false);
+  ASSERT_TRUE(mission_->ListMissions(ctx.get(), {}, &list).ok());
+  EXPECT_EQ(list.missions_size(), 0);
+}
+
+// With full_chain a fresh house is accepted: the mission explores first (then identifies
+// and transfers). request_id makes the start idempotent; another start is ABORTED; a
+// cancel during the exploring stage ends it at once.
+TEST_F(ServerTest, TransferObjectsFullChainStartsByExploringAndIsExclusive) {
+  v1::TransferObjectsRequest req;
+  req.set_full_chain(true);
+  req.set_request_id("transfer-1");
+  req.set_source_kind(v1::HARD);
+  v1::Mission m, again;
+  auto c1 = Ctx();
+  ASSERT_TRUE(mission_->TransferObjects(c1.get(), req, &m).ok());
+  EXPECT_EQ(m.kind(), v1::TRANSFER_OBJECTS);
+  EXPECT_EQ(m.state(), v1::QUEUED);
+  EXPECT_EQ(m.request_id(), "transfer-1");
   auto c2 = Ctx();
-  EXPECT_EQ(mission_->TransferObjects(c2.get(), {}, &m).error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  ASSERT_TRUE(mission_->TransferObjects(c2.get(), req, &again).ok());
+  EXPECT_EQ(again.id(), m.id());
+  v1::TransferObjectsRequest other = req;
+  other.set_request_id("transfer-2");
+  auto c3 = Ctx();
+  grpc::Status st = mission_->TransferObjects(c3.get(), other, &again);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::ABORTED) << st.error_message();
+  EXPECT_NE(st.error_message().find(m.id()), std::string::npos) << st.error_message();
+  auto c4 = Ctx();
+  EXPECT_EQ(mission_->Explore(c4.get(), {}, &again).error_code(), grpc::StatusCode::ABORTED);
+  // The same request_id for another kind is a mistake.
+  v1::ExploreRequest explore;
+  explore.set_request_id("transfer-1");
+  auto c5 = Ctx();
+  EXPECT_EQ(mission_->Explore(c5.get(), explore, &again).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+
+  // The exploring stage shows in the phase, with progress and a moving base.
+  v1::Mission now;
+  ASSERT_TRUE(WaitFor([&] {
+    v1::GetMissionRequest get;
+    get.set_id(m.id());
+    auto ctx = Ctx(false);
+    const v1::RobotState s = State();
+    return mission_->GetMission(ctx.get(), get, &now).ok() && now.state() == v1::RUNNING &&
+           now.phase().rfind("exploring", 0) == 0 && now.progress().elapsed() > 0.0 &&
+           now.progress().fraction() > 0.0 &&
+           std::hypot(s.commanded_velocity().forward(), s.commanded_velocity().lateral()) > 0.05;
+  }, 60s)) << "phase '" << now.phase() << "' fraction " << now.progress().fraction();
+  // Exploring is 3/8 of the chain's fraction.
+  EXPECT_LT(now.progress().fraction(), 0.376);
+
+  v1::CancelMissionRequest cancel;
+  cancel.set_id(m.id());
+  v1::Mission after;
+  auto c6 = Ctx();
+  ASSERT_TRUE(mission_->CancelMission(c6.get(), cancel, &after).ok());
+  EXPECT_EQ(after.state(), v1::CANCELED);
+  const v1::RobotState s = State();
+  EXPECT_EQ(s.active_mission_id(), "");
+  EXPECT_EQ(s.commanded_velocity().forward(), 0.0);
+  EXPECT_EQ(s.commanded_velocity().lateral(), 0.0);
+  EXPECT_EQ(s.commanded_velocity().yaw_rate(), 0.0);
+  // A repeat after the end returns the same, cancelled mission.
+  auto c7 = Ctx();
+  ASSERT_TRUE(mission_->TransferObjects(c7.get(), req, &again).ok());
+  EXPECT_EQ(again.id(), m.id());
+  EXPECT_EQ(again.state(), v1::CANCELED);
+}
+
+std::vector<autonomy::TableReport> ThreeTables() {
+  std::vector<autonomy::TableReport> tables(3);
+  const autonomy::TableKind kinds[3] = {autonomy::TableKind::kEmpty, autonomy::TableKind::kEasy,
+                                        autonomy::TableKind::kHard};
+  for (int i = 0; i < 3; ++i) {
+    tables[i].id = "table-" + std::to_string(i + 1);
+    tables[i].kind = kinds[i];
+    tables[i].confidence = 0.9;
+  }
+  return tables;
+}
+
+TEST(ResolveTransfer, KindsAndIdsAgainstTheIdentification) {
+  std::vector<autonomy::TableReport> tables = ThreeTables();
+  autonomy::TransferRequest out;
+  server::TransferSelection sel;  // EASY -> EMPTY
+  ASSERT_TRUE(server::ResolveTransfer(sel, tables, &out).ok());
+  EXPECT_EQ(out.source_table_id, "table-2");
+  EXPECT_EQ(out.target_table_id, "table-1");
+  sel.source_kind = v1::HARD;
+  ASSERT_TRUE(server::ResolveTransfer(sel, tables, &out).ok());
+  EXPECT_EQ(out.source_table_id, "table-3");
+  // An id wins over the kind.
+  sel.source_table_id = "table-2";
+  ASSERT_TRUE(server::ResolveTransfer(sel, tables, &out).ok());
+  EXPECT_EQ(out.source_table_id, "table-2");
+  // An unknown id names the field and lists the known ids.
+  sel.source_table_id = "table-9";
+  grpc::Status st = server::ResolveTransfer(sel, tables, &out);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("source_table_id"), std::string::npos) << st.error_message();
+  EXPECT_NE(st.error_message().find("table-3"), std::string::npos) << st.error_message();
+  sel = {};
+  sel.target_table_id = "nope";
+  st = server::ResolveTransfer(sel, tables, &out);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(st.error_message().find("target_table_id"), std::string::npos) << st.error_message();
+  // Source and target the same table.
+  sel = {};
+  sel.target_table_id = "table-2";
+  st = server::ResolveTransfer(sel, tables, &out);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << st.error_message();
+  // A kind no table has (two tables classified EASY, none HARD): FAILED_PRECONDITION naming
+  // the field; the more confident EASY one is the source.
+  tables[2].kind = autonomy::TableKind::kEasy;
+  tables[2].confidence = 0.95;
+  sel = {};
+  ASSERT_TRUE(server::ResolveTransfer(sel, tables, &out).ok());
+  EXPECT_EQ(out.source_table_id, "table-3");
+  sel.source_kind = v1::HARD;
+  st = server::ResolveTransfer(sel, tables, &out);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(st.error_message().find("source_kind"), std::string::npos) << st.error_message();
+  // No tables at all.
+  st = server::ResolveTransfer({}, {}, &out);
+  EXPECT_EQ(st.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(st.error_message().find("full_chain"), std::string::npos) << st.error_message();
+}
+
+TEST(TransferResult, CountsMovedAndFailed) {
+  std::vector<autonomy::ObjectTransferReport> objects(3);
+  objects[0] = {1, true, "", 1};
+  objects[1] = {2, false, "out of reach", 0};
+  objects[2] = {3, true, "", 2};
+  v1::TransferObjectsResult r;
+  server::ToProto(objects, &r);
+  ASSERT_EQ(r.objects_size(), 3);
+  EXPECT_EQ(r.moved(), 2u);
+  EXPECT_EQ(r.failed(), 1u);
+  EXPECT_EQ(r.objects(1).reason(), "out of reach");
+  EXPECT_EQ(r.objects(2).attempts(), 2u);
+  server::ToProto(objects, &r);  // a refresh replaces, never appends
+  EXPECT_EQ(r.objects_size(), 3);
+}
+
+// A task whose behaviour needs `ticks` more control ticks after a cancel (arm stowing).
+class WindDownTask : public server::MissionTask {
+ public:
+  explicit WindDownTask(int ticks) : left_(ticks) {}
+  void Start(server::MissionContext&, v1::Mission& mission) override { mission.set_phase("working"); }
+  server::TaskOutcome Tick(server::MissionContext&, v1::Mission&, autonomy::CommandFrame& command) override {
+    command.base.forward = 0.2;
+    return server::TaskOutcome::kRunning;
+  }
+  void Stop(autonomy::Autonomy&) override { stopped_ = true; }
+  bool WindingDown(const autonomy::Autonomy&) const override { return stopped_ && left_ > 0; }
+  void WindDown(server::MissionContext&, v1::Mission& mission, autonomy::CommandFrame& command) override {
+    --left_;
+    mission.set_phase("canceling: stowing");
+    command.arm_targets = std::array<double, 5>{0.1, 0.2, 0.3, 0.4, 0.5};
+    command.base.forward = 0.5;  // the runner keeps the base at rest anyway
+  }
+
+ private:
+  int left_;
+  bool stopped_ = false;
+};
+
+TEST(MissionRunnerCancel, ATaskThatStowsStaysCancelingWithTheBaseAtRest) {
+  server::MissionRunner runner;
+  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  autonomy::SensorFrame sensors;
+  server::MissionContext ctx{a, sensors, 0.0};
+  v1::Mission m;
+  ASSERT_TRUE(runner.Create(v1::TRANSFER_OBJECTS, "", std::make_unique<WindDownTask>(3), 0.0, &m).ok());
+  auto cmd = runner.Tick(ctx);
+  ASSERT_TRUE(cmd);
+  EXPECT_DOUBLE_EQ(cmd->base.forward, 0.2);
+  v1::Mission canceled;
+  ASSERT_TRUE(runner.Cancel(m.id(), a, 0.05, "", &canceled).ok());
+  EXPECT_EQ(canceled.state(), v1::CANCELING);
+  EXPECT_TRUE(runner.has_active());
+  v1::Mission other;
+  EXPECT_EQ(runner.Create(v1::EXPLORE, "", std::make_unique<WindDownTask>(0), 0.05, &other).error_code(),
+            grpc::StatusCode::ABORTED);
+  for (int i = 0; i < 3; ++i) {
+    cmd = runner.Tick(ctx);
+    ASSERT_TRUE(cmd) << i;
+    EXPECT_EQ(cmd->base.forward, 0.0) << i;
+    ASSERT_TRUE(cmd->arm_targets) << i;
+    ASSERT_TRUE(runner.Get(m.id(), &canceled).ok());
+    if (i < 2) {
+      EXPECT_EQ(canceled.state(), v1::CANCELING) << i;
+      EXPECT_EQ(canceled.phase(), "canceling: stowing");
+    }
+  }
+  EXPECT_EQ(canceled.state(), v1::CANCELED);
+  EXPECT_FALSE(runner.has_active());
+  // A task with nothing to wind down is CANCELED in the cancel call itself.
+  ASSERT_TRUE(runner.Create(v1::EXPLORE, "", std::make_unique<WindDownTask>(0), 0.2, &m).ok());
+  runner.Tick(ctx);
+  ASSERT_TRUE(runner.Cancel(m.id(), a, 0.25, "", &canceled).ok());
+  EXPECT_EQ(canceled.state(), v1::CANCELED);
 }
 
 TEST_F(ServerTest, ClosingAWatchDoesNotCancelAndWaitMissionTimesOut) {

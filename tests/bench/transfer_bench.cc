@@ -1,0 +1,231 @@
+// Transfer: the full chain in the MuJoCo world through SimRobotIO (GPS_ALWAYS): explore,
+// identify the tables, then move the easy table's objects onto the empty one. Scored
+// against the simulator's ground truth after the objects came to rest:
+//   - objects standing on the target (tilt < 10 deg) beside the objects the easy table held;
+//   - objects on the floor, and the behaviour's reported "moved" beside the true count;
+//   - grasp success on the first try (objects moved with one attempt, of all attempted);
+//   - sim time per object and the total mission time (explore + identify + transfer);
+//   - placement: the tilt of the placed objects, their clearance from the target table's
+//     edge and the smallest spacing between them (the API does not expose the spot each
+//     was meant for, so the error against the intended spot is not measured).
+// The default house, plus seeds 1-3 unless --quick. While the server has no transfer
+// behaviour built in, the transfer stage fails at once and the rows say so.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "server/autonomy/autonomy.h"
+#include "sim/scenario/generator.h"
+#include "sim/scenario/scenario.h"
+#include "sim/sim_robot_io.h"
+#include "sim/world/world.h"
+#include "tests/bench/bench_table.h"
+#include "tests/bench/suites.h"
+
+namespace youbot::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kMaxTilt = 10.0 * M_PI / 180.0;
+constexpr double kExploreLimit = 480.0, kIdentifyLimit = 900.0, kTransferLimit = 1800.0;  // s of sim time
+const std::vector<uint32_t> kTransferSeeds = {1, 2, 3};
+
+struct ChainRun {
+  std::string failure;  // a stage that did not finish, or the transfer's error
+  bool transferred = false;  // the transfer behaviour ended kSucceeded
+  double explore_time = 0.0, identify_time = 0.0, transfer_time = 0.0;  // s of sim time
+  int source_objects = 0;
+  int standing_on_target = 0;
+  int on_floor = 0;
+  int reported_moved = 0;
+  int attempted = 0;        // objects with at least one grasp attempt
+  int first_try = 0;        // moved after exactly one attempt
+  int attempts = 0;
+  std::vector<double> tilt_deg, edge_clearance, spacing;  // placed objects
+  double wall = 0.0;
+};
+
+ChainRun RunChain(sim::Scenario scenario) {
+  ChainRun r;
+  scenario.localization = sim::LocalizationMode::kGpsAlways;
+  std::string error;
+  auto world = sim::World::Create(scenario, &error);
+  if (!world) {
+    r.failure = error;
+    return r;
+  }
+  const sim::Table* source = nullptr;
+  const sim::Table* target = nullptr;
+  for (const sim::Table& t : scenario.tables) {
+    if (t.kind == sim::TableKind::kEasy) source = &t;
+    if (t.kind == sim::TableKind::kEmpty) target = &t;
+  }
+  if (source == nullptr || target == nullptr) {
+    r.failure = "the scenario has no easy or no empty table";
+    return r;
+  }
+  for (const sim::Object& o : scenario.objects) r.source_objects += o.table == source->name;
+
+  const auto start = Clock::now();
+  sim::SimRobotIO io(*world);
+  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  enum class Stage { kExplore, kIdentify, kTransfer, kDone } stage = Stage::kExplore;
+  double stage_start = 0.0;
+  bool started = false;
+  while (!world->diverged() && stage != Stage::kDone) {
+    const autonomy::SensorFrame& sensors = io.Tick();
+    a.Observe(sensors);
+    if (!started) {
+      a.StartExplore({});
+      started = true;
+    }
+    io.Command(a.Act(sensors));
+    const autonomy::BehaviorStatus& st = a.status();
+    const double elapsed = world->time() - stage_start;
+    const bool running = st.state == autonomy::BehaviorState::kRunning || st.state == autonomy::BehaviorState::kIdle;
+    if (stage == Stage::kExplore) {
+      if (st.state == autonomy::BehaviorState::kSucceeded) {
+        r.explore_time = elapsed;
+        a.StartIdentifyTables();
+        stage = Stage::kIdentify;
+        stage_start = world->time();
+      } else if (!running || elapsed > kExploreLimit) {
+        r.failure = "explore did not finish: " + st.error;
+        stage = Stage::kDone;
+      }
+    } else if (stage == Stage::kIdentify) {
+      if (st.state == autonomy::BehaviorState::kSucceeded) {
+        r.identify_time = elapsed;
+        autonomy::TransferRequest request;
+        for (const autonomy::TableReport& t : a.tables()) {
+          if (t.kind == autonomy::TableKind::kEasy) request.source_table_id = t.id;
+          if (t.kind == autonomy::TableKind::kEmpty) request.target_table_id = t.id;
+        }
+        if (request.source_table_id.empty() || request.target_table_id.empty()) {
+          r.failure = "identification found no easy or no empty table";
+          stage = Stage::kDone;
+        } else {
+          a.StartTransferObjects(request);
+          stage = Stage::kTransfer;
+          stage_start = world->time();
+        }
+      } else if (!running || elapsed > kIdentifyLimit) {
+        r.failure = "identify did not finish: " + st.error;
+        stage = Stage::kDone;
+      }
+    } else if (stage == Stage::kTransfer && (!running || elapsed > kTransferLimit)) {
+      r.transfer_time = elapsed;
+      r.transferred = st.state == autonomy::BehaviorState::kSucceeded;
+      if (!r.transferred) r.failure = st.error.empty() ? "transfer did not finish" : st.error;
+      stage = Stage::kDone;
+    }
+    io.StepControlPeriod();
+  }
+  if (world->diverged()) r.failure = "physics diverged";
+  for (const autonomy::ObjectTransferReport& rep : a.transfers()) {
+    r.reported_moved += rep.moved ? 1 : 0;
+    r.attempts += rep.attempts;
+    r.attempted += rep.attempts > 0 ? 1 : 0;
+    r.first_try += rep.moved && rep.attempts == 1 ? 1 : 0;
+  }
+  // Let everything come to rest, then score.
+  for (int i = 0; i < 20 && !world->diverged(); ++i) {
+    io.Tick();
+    io.StepControlPeriod();
+  }
+  const sim::GroundTruth truth = world->Truth();
+  std::vector<Eigen::Vector2d> placed;
+  for (const autonomy::ObjectTransferReport& rep : a.transfers())
+    std::fprintf(stderr, "    object %d: %s after %d attempt(s)%s%s\n", rep.index, rep.moved ? "moved" : "not moved",
+                 rep.attempts, rep.reason.empty() ? "" : ": ", rep.reason.c_str());
+  for (const sim::ObjectTruth& t : truth.objects) {
+    bool from_source = false;
+    for (const sim::Object& o : scenario.objects) from_source = from_source || (o.name == t.name && o.table == source->name);
+    if (from_source)
+      std::fprintf(stderr, "    %-18s now on '%s', tilt %.1f deg%s\n", t.name.c_str(), t.on_table.c_str(),
+                   t.tilt * 180.0 / M_PI, t.on_floor ? ", ON THE FLOOR" : "");
+    r.on_floor += t.on_floor ? 1 : 0;
+    if (t.on_table != target->name) continue;
+    r.tilt_deg.push_back(t.tilt * 180.0 / M_PI);
+    if (t.tilt < kMaxTilt) ++r.standing_on_target;
+    const Eigen::Vector2d p = t.position.head<2>();
+    r.edge_clearance.push_back(target->radius - (p - target->center).norm() - 0.5 * t.size.head<2>().maxCoeff());
+    for (const Eigen::Vector2d& q : placed) r.spacing.push_back((p - q).norm());
+    placed.push_back(p);
+  }
+  r.wall = std::chrono::duration<double>(Clock::now() - start).count();
+  return r;
+}
+
+}  // namespace
+
+bool RunTransfer(const BenchOptions& options) {
+  struct House {
+    std::string name;
+    sim::Scenario scenario;
+  };
+  std::vector<House> houses;
+  const sim::ScenarioResult loaded = sim::LoadScenarioFile(options.default_house);
+  if (!loaded.scenario) {
+    std::fprintf(stderr, "transfer bench: %s\n", loaded.error.c_str());
+    return false;
+  }
+  houses.push_back({"default house", *loaded.scenario});
+  if (!options.quick)
+    for (uint32_t seed : kTransferSeeds) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+
+  int source = 0, standing = 0, floor = 0, reported = 0, attempted = 0, first_try = 0, attempts = 0, succeeded = 0;
+  std::vector<double> per_object, total, tilt, clearance, spacing, explore, identify;
+  bool any_transfer = false;
+  for (const House& h : houses) {
+    const ChainRun r = RunChain(h.scenario);
+    std::fprintf(stderr,
+                 "transfer bench: %s: explore %.0f s, identify %.0f s, transfer %.0f s of sim time; %d/%d standing "
+                 "on the target, %d on the floor, %d reported moved, %d attempts (%.0f s wall)%s%s\n",
+                 h.name.c_str(), r.explore_time, r.identify_time, r.transfer_time, r.standing_on_target,
+                 r.source_objects, r.on_floor, r.reported_moved, r.attempts, r.wall, r.failure.empty() ? "" : ": ",
+                 r.failure.c_str());
+    source += r.source_objects;
+    standing += r.standing_on_target;
+    floor += r.on_floor;
+    reported += r.reported_moved;
+    attempted += r.attempted;
+    first_try += r.first_try;
+    attempts += r.attempts;
+    succeeded += r.transferred ? 1 : 0;
+    any_transfer = any_transfer || r.attempts > 0 || r.transferred;
+    if (r.explore_time > 0) explore.push_back(r.explore_time);
+    if (r.identify_time > 0) identify.push_back(r.identify_time);
+    if (r.transfer_time > 0 && r.source_objects > 0 && r.attempts > 0)
+      per_object.push_back(r.transfer_time / r.source_objects);
+    if (r.transferred) total.push_back(r.explore_time + r.identify_time + r.transfer_time);
+    tilt.insert(tilt.end(), r.tilt_deg.begin(), r.tilt_deg.end());
+    clearance.insert(clearance.end(), r.edge_clearance.begin(), r.edge_clearance.end());
+    spacing.insert(spacing.end(), r.spacing.begin(), r.spacing.end());
+  }
+  const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
+  const auto min_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 0.0); };
+  BenchTable table("Transfer from the easy table, full chain, GPS_ALWAYS, " + std::to_string(houses.size()) +
+                   " houses");
+  table.Add("transfers that succeeded", succeeded, "", "houses", static_cast<double>(houses.size()));
+  table.Add("objects standing on the target (tilt < 10 deg)", standing, "", "objects on the easy tables", source);
+  table.Add("objects on the floor", floor, "");
+  table.Add("objects reported moved", reported, "", "standing on the target (truth)", standing);
+  table.Add("grasp success on the first try", first_try, "", "objects attempted", attempted);
+  table.Add("grasp attempts", attempts, "", "objects attempted", attempted);
+  table.Add("sim time per object p50", Quantile(per_object, 0.5), "s");
+  table.Add("total mission time p50 (explore + identify + transfer)", Quantile(total, 0.5), "s",
+            "explore + identify p50", Quantile(explore, 0.5) + Quantile(identify, 0.5));
+  table.Add("placed tilt max", max_of(tilt), "deg");
+  table.Add("placed clearance from the table edge min", 1e3 * min_of(clearance), "mm");
+  table.Add("placed spacing between objects min", 1e3 * min_of(spacing), "mm");
+  table.Print();
+  if (!any_transfer)
+    std::printf("(no grasp was attempted: the transfer behaviour is not built into this server yet, or "
+                "an earlier stage failed; see the lines on stderr)\n");
+  return floor == 0 && !explore.empty();
+}
+
+}  // namespace youbot::bench
