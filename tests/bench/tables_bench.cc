@@ -2,9 +2,18 @@
 // default house and on generated houses (fixed seeds), scored against the scenario's tables.
 // Beside each detection figure, the same-run baseline is the map-only estimate: the best
 // Hough candidate of the explored map near each true table (no depth sensor).
+// Both GPS_ALWAYS and NONE (SLAM from wheel encoders and lidar); in NONE the tables are
+// scored in the map frame placed at the robot's true start pose, so the SLAM error at the
+// time of each look is part of the detection error. Beside it, the robot's position error
+// at the end of the mission.
+//
+// YOUBOT_TABLES_HOUSES (e.g. "default,4") and YOUBOT_TABLES_MODES ("gps,none") narrow the
+// run for diagnosis; the full suite is the default house and seeds 1..10 in both modes.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,6 +51,7 @@ struct HouseRun {
   double identify_time = 0.0;  // s of sim time
   std::vector<TableScore> tables;
   double wall = 0.0;
+  double position_error = 0.0;  // m, the pose estimate against the truth at the end
 };
 
 int KindIndex(autonomy::TableKind k) {
@@ -66,7 +76,8 @@ Eigen::Vector2d ToWorld(const Eigen::Vector3d& map_in_world, const Eigen::Vector
   return map_in_world.head<2>() + Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
 }
 
-HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double identify_limit) {
+HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode, double explore_limit,
+                  double identify_limit) {
   HouseRun r;
   std::string error;
   auto world = sim::World::Create(scenario, &error);
@@ -76,7 +87,7 @@ HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double id
   }
   const auto start = Clock::now();
   sim::SimRobotIO io(*world);
-  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  autonomy::Autonomy a(mode);
   bool started = false, identifying = false;
   double identify_start = 0.0;
   std::vector<perception::TableCandidate> hough;
@@ -116,6 +127,7 @@ HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double id
   }
   r.wall = std::chrono::duration<double>(Clock::now() - start).count();
   const Eigen::Vector3d frame = a.map_in_world().value_or(scenario.robot_start);
+  r.position_error = (ToWorld(frame, a.pose().pose.head<2>()) - world->Truth().robot_pose.head<2>()).norm();
   for (const sim::Table& t : scenario.tables) {
     TableScore s;
     s.truth = KindIndex(t.kind);
@@ -162,6 +174,18 @@ HouseRun RunHouse(const sim::Scenario& scenario, double explore_limit, double id
   return r;
 }
 
+// The comma-separated items of an environment variable, or `fallback` when it is unset.
+std::vector<std::string> EnvList(const char* name, std::vector<std::string> fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  std::vector<std::string> out;
+  std::stringstream in(v);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
 }  // namespace
 
 bool RunTables(const BenchOptions& options) {
@@ -169,61 +193,99 @@ bool RunTables(const BenchOptions& options) {
     std::string name;
     sim::Scenario scenario;
   };
-  std::vector<House> houses;
-  const sim::ScenarioResult loaded = sim::LoadScenarioFile(options.default_house);
-  if (!loaded.scenario) {
-    std::fprintf(stderr, "tables bench: %s\n", loaded.error.c_str());
-    return false;
-  }
-  houses.push_back({"default house", *loaded.scenario});
+  std::vector<std::string> wanted = {"default"};
   if (!options.quick) {
-    for (uint32_t seed : kTableSeeds) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+    for (uint32_t seed : kTableSeeds) wanted.push_back(std::to_string(seed));
   }
-  for (House& h : houses) h.scenario.localization = sim::LocalizationMode::kGpsAlways;
-
-  int confusion[3][4] = {};
-  std::vector<double> center, radius, hough, per_table;
-  int found = 0, total = 0, right = 0, hough_found = 0;
-  bool ok = true;
-  for (const House& h : houses) {
-    const HouseRun r = RunHouse(h.scenario, 480.0, 900.0);
-    int house_found = 0;
-    for (const TableScore& s : r.tables) {
-      ++total;
-      ++confusion[s.truth][s.predicted];
-      if (s.hough_error >= 0) {
-        ++hough_found;
-        hough.push_back(s.hough_error);
+  wanted = EnvList("YOUBOT_TABLES_HOUSES", wanted);
+  std::vector<House> houses;
+  for (const std::string& w : wanted) {
+    if (w == "default") {
+      const sim::ScenarioResult loaded = sim::LoadScenarioFile(options.default_house);
+      if (!loaded.scenario) {
+        std::fprintf(stderr, "tables bench: %s\n", loaded.error.c_str());
+        return false;
       }
-      if (!s.found) continue;
-      ++found;
-      ++house_found;
-      right += s.truth == s.predicted;
-      center.push_back(s.center_error);
-      radius.push_back(s.radius_error);
+      houses.push_back({"default house", *loaded.scenario});
+    } else {
+      const uint32_t seed = static_cast<uint32_t>(std::strtoul(w.c_str(), nullptr, 10));
+      houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
     }
-    if (r.identified && house_found > 0) per_table.push_back(r.identify_time / house_found);
-    std::fprintf(stderr, "tables bench: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found (%.0f s wall)\n",
-                 h.name.c_str(), r.explored, r.explore_time, r.identified, r.identify_time, house_found,
-                 r.tables.size(), r.wall);
-    ok = ok && r.explored;
   }
-  const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
-  BenchTable table("Tables, GPS_ALWAYS, " + std::to_string(houses.size()) + " houses (" +
-                   std::to_string(total) + " tables)");
-  table.Add("tables found (centre within 0.3 m)", found, "", "map-only Hough candidates", hough_found);
-  table.Add("centre error p50", 1e3 * Quantile(center, 0.5), "mm", "Hough candidate", 1e3 * Quantile(hough, 0.5));
-  table.Add("centre error max", 1e3 * max_of(center), "mm", "Hough candidate", 1e3 * max_of(hough));
-  table.Add("radius error max", 1e3 * max_of(radius), "mm");
-  table.Add("classified right", right, "", "tables", total);
-  table.Add("identify mission time per table p50", Quantile(per_table, 0.5), "s");
-  table.Add("identify mission time per table max", max_of(per_table), "s");
-  table.Print();
-  std::printf("Classification confusion (rows truth, columns predicted empty/easy/hard/not found)\n");
-  const char* names[3] = {"empty", "easy", "hard"};
-  for (int t = 0; t < 3; ++t) {
-    std::printf("  %6s: %3d %3d %3d %3d\n", names[t], confusion[t][0], confusion[t][1], confusion[t][2],
-                confusion[t][3]);
+  struct Mode {
+    std::string name;
+    autonomy::LocalizationMode autonomy;
+    sim::LocalizationMode sim;
+  };
+  std::vector<Mode> modes;
+  for (const std::string& m : EnvList("YOUBOT_TABLES_MODES", {"gps", "none"})) {
+    if (m == "gps") modes.push_back({"GPS_ALWAYS", autonomy::LocalizationMode::kGpsAlways, sim::LocalizationMode::kGpsAlways});
+    if (m == "none") modes.push_back({"NONE", autonomy::LocalizationMode::kNone, sim::LocalizationMode::kNone});
+  }
+
+  bool ok = true;
+  for (const Mode& mode : modes) {
+    int confusion[3][4] = {};
+    std::vector<double> center, radius, hough, per_table, pose_error, walls;
+    int found = 0, total = 0, right = 0, hough_found = 0, within = 0;
+    for (const House& h : houses) {
+      sim::Scenario scenario = h.scenario;
+      scenario.localization = mode.sim;
+      const HouseRun r = RunHouse(scenario, mode.autonomy, 480.0, 900.0);
+      int house_found = 0, house_right = 0;
+      double house_center = 0.0, house_radius = 0.0;
+      for (const TableScore& s : r.tables) {
+        ++total;
+        ++confusion[s.truth][s.predicted];
+        if (s.hough_error >= 0) {
+          ++hough_found;
+          hough.push_back(s.hough_error);
+        }
+        if (!s.found) continue;
+        ++found;
+        ++house_found;
+        right += s.truth == s.predicted;
+        house_right += s.truth == s.predicted;
+        within += s.truth == s.predicted && s.center_error < 0.05 && s.radius_error < 0.02;
+        center.push_back(s.center_error);
+        radius.push_back(s.radius_error);
+        house_center = std::max(house_center, s.center_error);
+        house_radius = std::max(house_radius, s.radius_error);
+      }
+      if (r.identified && house_found > 0) per_table.push_back(r.identify_time / house_found);
+      pose_error.push_back(r.position_error);
+      walls.push_back(r.wall);
+      std::fprintf(stderr,
+                   "tables bench %s: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found, "
+                   "%d right, centre error max %.1f mm, radius error max %.1f mm, final position error %.1f mm "
+                   "(%.0f s wall)\n",
+                   mode.name.c_str(), h.name.c_str(), r.explored, r.explore_time, r.identified, r.identify_time,
+                   house_found, r.tables.size(), house_right, 1e3 * house_center, 1e3 * house_radius,
+                   1e3 * r.position_error, r.wall);
+      ok = ok && r.explored;
+    }
+    const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
+    BenchTable table("Tables, " + mode.name + ", " + std::to_string(houses.size()) + " houses (" +
+                     std::to_string(total) + " tables)");
+    table.Add("tables found (centre within 0.3 m)", found, "", "map-only Hough candidates", hough_found);
+    table.Add("centre error p50", 1e3 * Quantile(center, 0.5), "mm", "Hough candidate", 1e3 * Quantile(hough, 0.5));
+    table.Add("centre error max", 1e3 * max_of(center), "mm", "Hough candidate", 1e3 * max_of(hough));
+    table.Add("radius error max", 1e3 * max_of(radius), "mm");
+    table.Add("classified right", right, "", "tables", total);
+    table.Add("right with centre < 5 cm and radius < 2 cm", within, "", "tables", total);
+    table.Add("identify mission time per table p50", Quantile(per_table, 0.5), "s");
+    table.Add("identify mission time per table max", max_of(per_table), "s");
+    table.Add("final position error p50", 1e3 * Quantile(pose_error, 0.5), "mm");
+    table.Add("final position error max", 1e3 * max_of(pose_error), "mm");
+    table.Add("wall time per house p50", Quantile(walls, 0.5), "s");
+    table.Print();
+    std::printf("Classification confusion, %s (rows truth, columns predicted empty/easy/hard/not found)\n",
+                mode.name.c_str());
+    const char* names[3] = {"empty", "easy", "hard"};
+    for (int t = 0; t < 3; ++t) {
+      std::printf("  %6s: %3d %3d %3d %3d\n", names[t], confusion[t][0], confusion[t][1], confusion[t][2],
+                  confusion[t][3]);
+    }
   }
   return ok;
 }
