@@ -40,3 +40,10 @@ if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
   target_link_libraries(hard_table_physics_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
   gtest_discover_tests(hard_table_physics_test PROPERTIES LABELS "integration;physics" TIMEOUT 300)
 endif()
+
+# The nudge on the easy tables of generated houses.
+if(TARGET youbot_autonomy_manipulation AND TARGET youbot_sim)
+  add_executable(nudge_generated_houses_test nudge_generated_houses_test.cc)
+  target_link_libraries(nudge_generated_houses_test PRIVATE youbot_autonomy_manipulation youbot_sim GTest::gtest_main)
+  gtest_discover_tests(nudge_generated_houses_test PROPERTIES LABELS "integration;physics" TIMEOUT 600)
+endif()

@@ -30,7 +30,14 @@ class TableFixture : public ::testing::Test {
   void LoadDefaultHouse(sim::TableKind kind) {
     const sim::ScenarioResult r = sim::LoadScenarioFile(sim::DefaultScenarioPath());
     ASSERT_TRUE(r.scenario) << r.error;
-    scenario_ = *r.scenario;
+    Load(*r.scenario, kind);
+  }
+
+  // A new world of `scenario`; table_ is its table of `kind`.
+  void Load(const sim::Scenario& scenario, sim::TableKind kind) {
+    scenario_ = scenario;
+    table_name_.clear();
+    io_.reset();  // it refers to the old world
     std::string error;
     world_ = sim::World::Create(scenario_, &error);
     ASSERT_TRUE(world_) << error;
