@@ -6,6 +6,7 @@ add_library(youbot_slam
   fast_correlative_scan_matcher_2d.cc
   gauss_newton_scan_matcher_2d.cc
   local_trajectory_builder_2d.cc
+  loop_closure_gate_2d.cc
   map_renderer_2d.cc
   motion_filter.cc
   optimization_problem_2d.cc

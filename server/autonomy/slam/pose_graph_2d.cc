@@ -1,6 +1,7 @@
 #include "server/autonomy/slam/pose_graph_2d.h"
 
 #include <algorithm>
+#include <iterator>
 
 namespace youbot::autonomy::slam {
 
@@ -8,6 +9,7 @@ PoseGraph2D::PoseGraph2D(const PoseGraphOptions& options, const Rigid2d& initial
     : options_(options),
       constraint_builder_(options.constraint_builder),
       optimization_problem_(options.optimization),
+      gate_(options.loop_closure_gate),
       local_to_global_(initial_local_to_global) {}
 
 int PoseGraph2D::SubmapIdFor(const std::shared_ptr<const Submap2D>& submap) {
@@ -30,6 +32,10 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   node.local_pose = result.local_pose;
   node.global_pose = local_to_global_ * result.local_pose;
   node.odometry = odometry;
+  if (!nodes_.empty()) {
+    node.distance = nodes_.back().distance +
+                    (result.local_pose.translation() - nodes_.back().local_pose.translation()).norm();
+  }
   node.range_data = result.range_data;
   if (result.matching_points) {
     node.loop_closure_points =
@@ -122,14 +128,41 @@ void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
   const std::optional<LoopClosureMatch> match =
       constraint_builder_.Match(submap_id, *slot.submap, *node.loop_closure_points, initial);
   if (!match) return;
+  LoopClosureCandidate candidate;
+  candidate.node_id = node_id;
+  candidate.submap_id = submap_id;
+  candidate.score = match->score;
+  candidate.relative_pose = match->relative_pose;
+  const Rigid2d implied = slot.global_pose * match->relative_pose;
+  candidate.correction = Rigid2d(implied.translation() - node.global_pose.translation(),
+                                 implied.rotation() - node.global_pose.rotation());
+  candidate.distance = DistanceSinceConstraint(node_id, submap_id);
+  for (const LoopClosureCandidate& accepted : gate_.Check(candidate)) AddLoopClosure(accepted);
+  statistics_.loop_closure_gate = gate_.statistics();
+}
+
+double PoseGraph2D::DistanceSinceConstraint(int node_id, int submap_id) const {
+  const PoseGraphSubmap& slot = submaps_[submap_id];
+  const double at = nodes_[node_id].distance;
+  double d = 0.0;
+  if (node_id < slot.first_node) d = nodes_[slot.first_node].distance - at;
+  if (node_id > slot.last_node) d = at - nodes_[slot.last_node].distance;
+  // The anchored node nearest along the path.
+  const auto it = std::lower_bound(anchored_nodes_.begin(), anchored_nodes_.end(), node_id);
+  if (it != anchored_nodes_.end()) d = std::min(d, nodes_[*it].distance - at);
+  if (it != anchored_nodes_.begin()) d = std::min(d, at - nodes_[*std::prev(it)].distance);
+  return std::max(0.0, d);
+}
+
+void PoseGraph2D::AddLoopClosure(const LoopClosureCandidate& candidate) {
   PoseGraphConstraint c;
-  c.submap_id = submap_id;
-  c.node_id = node_id;
-  c.relative_pose = match->relative_pose;
+  c.submap_id = candidate.submap_id;
+  c.node_id = candidate.node_id;
+  c.relative_pose = candidate.relative_pose;
   c.translation_weight = options_.loop_closure_translation_weight;
   c.rotation_weight = options_.loop_closure_rotation_weight;
   c.tag = PoseGraphConstraint::Tag::kInterSubmap;
-  c.score = match->score;
+  c.score = candidate.score;
   constraints_.push_back(c);
   ++loop_closures_since_optimization_;
   ++statistics_.num_loop_closures;
@@ -191,6 +224,13 @@ void PoseGraph2D::RunOptimization() {
   for (int s = 0; s < num_submaps; ++s) submaps_[s].global_pose = Rigid2d::FromVector(poses[s]);
   for (int n = 0; n < num_nodes; ++n) nodes_[n].global_pose = Rigid2d::FromVector(poses[num_submaps + n]);
   local_to_global_ = nodes_.back().global_pose * nodes_.back().local_pose.inverse();
+
+  // The nodes of the closures this optimisation used are tied to the graph now.
+  for (const PoseGraphConstraint& c : constraints_) {
+    if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) anchored_nodes_.push_back(c.node_id);
+  }
+  std::sort(anchored_nodes_.begin(), anchored_nodes_.end());
+  anchored_nodes_.erase(std::unique(anchored_nodes_.begin(), anchored_nodes_.end()), anchored_nodes_.end());
 
   nodes_since_optimization_ = 0;
   loop_closures_since_optimization_ = 0;

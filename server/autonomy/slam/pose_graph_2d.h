@@ -7,7 +7,8 @@
 //   - local SLAM: consecutive nodes, the relative local pose;
 //   - odometry: consecutive nodes, the relative wheel-odometry pose (when given);
 //   - loop closures (inter-submap): a node matched against an older finished submap by
-//     branch and bound (ConstraintBuilder2D), under a robust loss against false matches;
+//     branch and bound (ConstraintBuilder2D), checked against the drift plausible since
+//     the node was last tied to the graph (LoopClosureGate2D), under a robust loss;
 //   - absolute priors: a position (e.g. a GPS fix) or a yaw (compass) on a node.
 // When a node arrives: it is linked to its submaps and its predecessor; searches are
 // queued for it against every finished submap, and, when a submap has just finished,
@@ -25,6 +26,7 @@
 
 #include "server/autonomy/slam/constraint_builder_2d.h"
 #include "server/autonomy/slam/local_trajectory_builder_2d.h"
+#include "server/autonomy/slam/loop_closure_gate_2d.h"
 #include "server/autonomy/slam/optimization_problem_2d.h"
 #include "server/autonomy/slam/rigid2d.h"
 #include "server/autonomy/slam/submap_2d.h"
@@ -42,6 +44,7 @@ struct PoseGraphOptions {
   // Queued loop-closure searches run per added node (0 = all, at once).
   int max_searches_per_node = 4;
   ConstraintBuilderOptions constraint_builder;
+  LoopClosureGateOptions loop_closure_gate;
   OptimizationOptions optimization;
   // Weights are 1 / sigma (1/m for translations, 1/rad for rotations).
   double matcher_translation_weight = 50.0;    // intra-submap
@@ -61,6 +64,7 @@ struct PoseGraphNode {
   Rigid2d local_pose;
   Rigid2d global_pose;
   std::optional<Rigid2d> odometry;
+  double distance = 0.0;  // m of local SLAM trajectory from the first node
   std::shared_ptr<const RangeData> range_data;            // tracking frame
   std::shared_ptr<const PointCloud> loop_closure_points;  // tracking frame
 };
@@ -89,6 +93,7 @@ struct PoseGraphStatistics {
   int num_submaps = 0;
   int num_loop_closures = 0;
   int num_searches = 0;
+  LoopClosureGateStatistics loop_closure_gate;
   int num_optimizations = 0;
   size_t pending_searches = 0;
   OptimizationSummary last_optimization;
@@ -121,6 +126,8 @@ class PoseGraph2D {
   const std::vector<PoseGraphSubmap>& submaps() const { return submaps_; }
   const std::vector<PoseGraphConstraint>& constraints() const { return constraints_; }
   const PoseGraphStatistics& statistics() const { return statistics_; }
+  // The distance d of LoopClosureGate2D for a (node, submap) pair.
+  double DistanceSinceConstraint(int node_id, int submap_id) const;
   // Whether the last AddNode (or prior) ran an optimisation.
   bool optimized_last_call() const { return optimized_last_call_; }
 
@@ -144,15 +151,18 @@ class PoseGraph2D {
   // Runs queued searches until `budget` matcher runs were made (0 = all).
   void RunSearches(int budget);
   void ComputeConstraint(int node_id, int submap_id);
+  void AddLoopClosure(const LoopClosureCandidate& candidate);
 
   PoseGraphOptions options_;
   ConstraintBuilder2D constraint_builder_;
   OptimizationProblem2D optimization_problem_;
+  LoopClosureGate2D gate_;
   Rigid2d local_to_global_;
   std::vector<PoseGraphNode> nodes_;
   std::vector<PoseGraphSubmap> submaps_;
   std::vector<FixedRatioSampler> samplers_;  // per submap
   std::vector<PoseGraphConstraint> constraints_;
+  std::vector<int> anchored_nodes_;  // sorted: nodes of closures that an optimisation used
   std::vector<PositionPrior> position_priors_;
   std::vector<YawPrior> yaw_priors_;
   std::deque<Search> pending_;

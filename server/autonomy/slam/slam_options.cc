@@ -78,6 +78,18 @@ template <typename V> void Fields(V& v, ConstraintBuilderOptions& o) {
   v("max_free_space_fraction", o.max_free_space_fraction);
   v("free_space_probability", o.free_space_probability);
 }
+template <typename V> void Fields(V& v, LoopClosureGateOptions& o) {
+  v("enabled", o.enabled);
+  v("translation_floor", o.translation_floor);
+  v("translation_rate", o.translation_rate);
+  v("rotation_floor", o.rotation_floor);
+  v("rotation_rate", o.rotation_rate);
+  v("large_correction", o.large_correction);
+  v("high_score", o.high_score);
+  v("agreement_nodes", o.agreement_nodes);
+  v("agreement_translation", o.agreement_translation);
+  v("agreement_rotation", o.agreement_rotation);
+}
 template <typename V> void Fields(V& v, OptimizationOptions& o) {
   v("max_iterations", o.max_iterations);
   v("function_tolerance", o.function_tolerance);
@@ -91,6 +103,7 @@ template <typename V> void Fields(V& v, PoseGraphOptions& o) {
   v("optimize_on_position_prior", o.optimize_on_position_prior);
   v("max_searches_per_node", o.max_searches_per_node);
   v("constraint_builder", o.constraint_builder);
+  v("loop_closure_gate", o.loop_closure_gate);
   v("optimization", o.optimization);
   v("matcher_translation_weight", o.matcher_translation_weight);
   v("matcher_rotation_weight", o.matcher_rotation_weight);

@@ -2,6 +2,7 @@ include(GoogleTest)
 add_executable(slam_unit_tests
   carmen_test.cc
   grid_test.cc
+  loop_closure_gate_test.cc
   optimization_test.cc
   range_data_test.cc
   scan_matcher_test.cc
