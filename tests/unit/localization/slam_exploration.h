@@ -97,10 +97,10 @@ inline Eigen::Vector3d AlignRigid(const std::vector<Eigen::Vector2d>& from, cons
 
 inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, LocalizationMode mode,
                                                 const std::string& options_json = "", double time_limit = 400.0,
-                                                double slip = 1.0) {
+                                                double slip = 1.0, uint32_t encoder_seed = 3) {
   SyntheticWorld world(layout);
   Autonomy autonomy(mode, options_json);
-  SlippingEncoders encoders(slip);
+  SlippingEncoders encoders(slip, encoder_seed);
   localization::MecanumOdometry dead_reckoning;
   const auto truth_cells = ReachableFree(world);
   const Eigen::Vector3d start = layout.start;

@@ -1,6 +1,10 @@
 // The Autonomy facade explores a synthetic house without continuous GPS (modes NONE and
 // GPS_PERIODIC) on slipping wheels; SLAM keeps the estimate within centimetres.
 #include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -56,14 +60,51 @@ TEST(SlamLocalization, ThreeTimesTheWheelSlipStaysWithinTenCentimetres) {
 }
 
 // With loop closure off, the error of local matching accumulates along the route.
-// (Whether closures beat it on this one route is not asserted: measured over several
-// routes they do not do so reliably yet; see server/autonomy/slam/README.md.)
 TEST(SlamLocalization, WithoutLoopClosureTheErrorGrows) {
   const std::string no_closure = R"({"slam": {"slam": {"pose_graph": {"loop_closure_enabled": false}}}})";
   const SlamExplorationResult without =
       RunSlamExploration(LargeHouse(), LocalizationMode::kNone, no_closure, 600.0, 3.0);
   Print("NONE slip x3, no closure", without);
   EXPECT_GT(without.second_half_rmse, without.first_half_rmse);
+}
+
+// More routes with 3x slip: other houses and encoder seeds stay within the 10 cm bar and
+// far below dead reckoning. (Closures against no closures is measured, not asserted: on
+// houses 2, 3 and 4 closures gave 5.4 / 5.4 / 4.9 cm against 3.7 / 5.0 / 5.7 cm without;
+// see server/autonomy/slam/README.md.) YOUBOT_SLAM_ROUTES=a:b,c:d (house seed : encoder
+// seed) replaces the list; YOUBOT_SLAM_COMPARE=1 also runs each without closures;
+// YOUBOT_SLAM_OPTIONS gives other options for the runs with closures.
+TEST(SlamLocalization, ThreeTimesTheSlipOnOtherRoutesStaysWithinTheBar) {
+  std::vector<std::pair<uint32_t, uint32_t>> routes = {{4, 7}};
+  if (const char* env = std::getenv("YOUBOT_SLAM_ROUTES")) {
+    routes.clear();
+    const std::string list(env);
+    for (size_t pos = 0; pos < list.size();) {
+      const size_t end = std::min(list.find(',', pos), list.size());
+      const std::string item = list.substr(pos, end - pos);
+      const size_t colon = item.find(':');
+      routes.emplace_back(std::stoul(item.substr(0, colon)), std::stoul(item.substr(colon + 1)));
+      pos = end + 1;
+    }
+  }
+  const std::string no_closure = R"({"slam": {"slam": {"pose_graph": {"loop_closure_enabled": false}}}})";
+  const char* options = std::getenv("YOUBOT_SLAM_OPTIONS");
+  const bool compare = std::getenv("YOUBOT_SLAM_COMPARE") != nullptr;
+  for (const auto& [house, encoder] : routes) {
+    const WorldLayout layout = MakeHouse(15.0, 15.0, 3, 3, house);
+    const std::string label = "house " + std::to_string(house) + " encoders " + std::to_string(encoder);
+    const SlamExplorationResult with =
+        RunSlamExploration(layout, LocalizationMode::kNone, options ? options : "", 600.0, 3.0, encoder);
+    Print((label + " closures").c_str(), with);
+    EXPECT_EQ(with.state, BehaviorState::kSucceeded) << label;
+    EXPECT_LE(with.ate_rmse, 0.10) << label;
+    EXPECT_LT(with.ate_rmse, 0.1 * with.odometry_rmse) << label;
+    if (compare) {
+      const SlamExplorationResult without =
+          RunSlamExploration(layout, LocalizationMode::kNone, no_closure, 600.0, 3.0, encoder);
+      Print((label + " none").c_str(), without);
+    }
+  }
 }
 
 }  // namespace
