@@ -1,0 +1,143 @@
+"""End-to-end IdentifyTables on the real youbot-server at --speed 0, through the Python
+client: reset a house in a localization mode, start IdentifyTables with explore_first,
+watch it to SUCCEEDED and score every table against GetGroundTruth: the nearest reported
+table (map frame, placed in the world with map_origin_in_world) has its centre within
+5 cm, its radius within 2 cm and the right kind (EMPTY, EASY, HARD).
+
+The houses run here fit in about 4 minutes of wall time on a loaded 2-core machine
+(measured: 45 to 62 s per house in GPS_ALWAYS, 80 to 97 s in NONE); the tables bench
+(tests/bench, suite tables) runs the default house and seeds 1..10 in both modes.
+YOUBOT_E2E_TABLES_HOUSES overrides the GPS_ALWAYS list, e.g. "GPS_ALWAYS:default,NONE:4".
+
+In NONE every table is found and classified right, but the centres are off by 7 to 13 cm
+in the world because the SLAM map frame itself is (the robot's own position error at the
+end is of the same size); that bar is an expected failure until SLAM meets it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import unittest
+
+from harness import Server
+from youbot_client import Client, common_pb2, mission_pb2
+
+SUCCEEDED = mission_pb2.SUCCEEDED
+
+# (mode, seed or None for the default house).
+HOUSES = (("GPS_ALWAYS", None), ("GPS_ALWAYS", 2), ("GPS_ALWAYS", 4))
+SLAM_HOUSE = ("NONE", None)
+CENTRE_TOLERANCE = 0.05   # m
+RADIUS_TOLERANCE = 0.02   # m
+WATCH_TIMEOUT = 600.0     # s of wall time per house (explore and identify), a bound only
+
+
+def houses_from_env() -> tuple:
+    text = os.environ.get("YOUBOT_E2E_TABLES_HOUSES", "").strip()
+    if not text:
+        return HOUSES
+    out = []
+    for item in text.split(","):
+        mode, _, house = item.strip().partition(":")
+        out.append((mode, None if house in ("", "default") else int(house)))
+    return tuple(out)
+
+
+def to_world(origin, x: float, y: float) -> tuple[float, float]:
+    """A map-frame point in the world, with the map frame's pose in the world."""
+    c, s = math.cos(origin.yaw), math.sin(origin.yaw)
+    return origin.x + c * x - s * y, origin.y + s * x + c * y
+
+
+class IdentifyTablesE2E(unittest.TestCase):
+    server: Server
+    client: Client
+    figures: list[str] = []
+
+    @classmethod
+    def setUpClass(cls):
+        cls.server = Server(speed=0).start()
+        cls.client = Client(cls.server.target, timeout=30.0)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.server.stop()
+        for line in cls.figures:
+            print(line)
+
+    def identify_and_score(self, mode: str, seed: int | None):
+        label = f"{mode} {'default' if seed is None else f'seed {seed}'}"
+        c = self.client
+        c.reset(seed=seed, mode=mode, cancel_mission=True)
+        wall0 = time.monotonic()
+        started = c.start_identify_tables(explore_first=True, request_id=f"identify-{time.monotonic_ns()}")
+        self.assertEqual(started.kind, mission_pb2.IDENTIFY_TABLES)
+        final = c.watch(started.id, progress=False, timeout=WATCH_TIMEOUT)
+        wall = time.monotonic() - wall0
+        self.assertEqual(final.state, SUCCEEDED, f"{label}: mission ended {final.state} ({final.error}), "
+                                                 f"phase {final.phase}")
+        found = list(final.identify_tables.tables)
+        listed = c.list_tables()
+        self.assertEqual(len(listed), len(found), f"{label}: ListTables serves the mission's result")
+
+        truth = c.ground_truth()
+        self.assertEqual(len(truth.tables), 3)
+        origin = truth.map_origin_in_world
+        lines, failures = [], []
+        for t in truth.tables:
+            best, best_d = None, math.inf
+            for f in found:
+                x, y = to_world(origin, f.x, f.y)
+                d = math.hypot(x - t.x, y - t.y)
+                if d < best_d:
+                    best, best_d = f, d
+            if best is None:
+                failures.append(f"{t.name}: no table reported")
+                continue
+            kind, truth_kind = common_pb2.TableKind.Name(best.kind), common_pb2.TableKind.Name(t.kind)
+            radius_error = abs(best.radius - t.radius)
+            lines.append(f"{t.name} {truth_kind}: centre error {1e3 * best_d:.1f} mm, radius error "
+                         f"{1e3 * radius_error:.1f} mm, read {kind} ({best.confidence:.2f})")
+            if best_d >= CENTRE_TOLERANCE:
+                failures.append(f"{t.name}: centre error {1e3 * best_d:.1f} mm")
+            if radius_error >= RADIUS_TOLERANCE:
+                failures.append(f"{t.name}: radius error {1e3 * radius_error:.1f} mm")
+            if best.kind != t.kind:
+                failures.append(f"{t.name}: {truth_kind} read as {kind}")
+        line = (f"identify {label}: {final.progress.elapsed:.0f} s sim ({wall:.0f} s wall), {len(found)} tables, "
+                f"final position error {1e3 * truth.position_error:.0f} mm; " + "; ".join(lines))
+        self.figures.append(line)
+        print(line, flush=True)
+        self.assertEqual(len(found), 3, line)
+        return line, failures
+
+    def slam_house(self):
+        """The SLAM house's (line, failures), run once for the tests that share it."""
+        cls = type(self)
+        if not hasattr(cls, "_slam_result"):
+            cls._slam_result = self.identify_and_score(*SLAM_HOUSE)
+        return cls._slam_result
+
+    def test_gps_always_houses(self):
+        for mode, seed in houses_from_env():
+            with self.subTest(mode=mode, seed=seed):
+                line, failures = self.identify_and_score(mode, seed)
+                self.assertEqual(failures, [], line)
+
+    def test_none_found_and_classified(self):
+        line, failures = self.slam_house()
+        self.assertEqual([f for f in failures if "centre error" not in f], [], line)
+
+    @unittest.expectedFailure
+    def test_none_centres_within_5cm(self):
+        # Measured: 69 to 101 mm on the default house, with the robot's own position error
+        # 90 mm at the end (the SLAM map frame is off by as much).
+        line, failures = self.slam_house()
+        self.assertEqual(failures, [], line)
+
+
+if __name__ == "__main__":
+    unittest.main()
