@@ -115,18 +115,27 @@ class TransferE2E(unittest.TestCase):
         if final.state == mission_pb2.FAILED and NOT_BUILT in final.error:
             self.skipTest(f"the transfer behaviour is not built into this server yet: {final.error} "
                           f"(explore and identify passed in {sim_s:.0f} s of sim time)")
-        self.assertEqual(final.state, mission_pb2.SUCCEEDED, f"{final.error} (phase {final.phase})")
+        stage = [u.progress.elapsed for u in updates if u.state == mission_pb2.RUNNING and u.phase
+                 and not u.phase.startswith(("exploring", "identifying", "queued"))]
+        transfer_t0 = min(stage) if stage else 0.0
         r = final.transfer_objects
-        self.assertEqual(len(r.objects), len(on_easy))
-        self.assertEqual((r.moved, r.failed), (len(on_easy), 0),
-                         [f"{o.index}: {o.reason}" for o in r.objects if not o.moved])
         truth = c.ground_truth()
         standing = [o.name for o in truth.objects if o.on_table == empty[0] and o.tilt < MAX_TILT]
-        self.assertEqual(sorted(standing), sorted(on_easy), "every easy object stands on the target table")
-        self.assertEqual([o.name for o in truth.objects if o.on_floor], [], "none on the floor")
-        self.figures.append(f"transfer e2e: {len(standing)}/{len(on_easy)} standing on the target, "
+        on_floor = [o.name for o in truth.objects if o.on_floor]
+        self.figures.append(f"transfer e2e: {len(standing)}/{len(on_easy)} standing on the target (truth), "
+                            f"{r.moved} reported moved, {r.failed} failed "
+                            f"{[o.reason for o in r.objects if not o.moved]}, {len(on_floor)} on the floor, "
                             f"{sum(o.attempts for o in r.objects)} grasp attempts, "
-                            f"{sim_s / len(on_easy):.1f} s of sim time per object")
+                            f"{(sim_s - transfer_t0) / len(on_easy):.1f} s of sim time per object "
+                            f"(transfer stage from {transfer_t0:.0f} s of the mission's {sim_s:.0f} s)")
+        self.assertEqual(final.state, mission_pb2.SUCCEEDED, f"{final.error} (phase {final.phase})")
+        self.assertEqual(on_floor, [], "none on the floor")
+        self.assertEqual(r.moved, len(standing), "the result agrees with ground truth")
+        self.assertEqual(len(r.objects), len(on_easy))
+        # DESIGN.md: every object of the easy table ends on the target, standing.
+        self.assertEqual((r.moved, r.failed), (len(on_easy), 0),
+                         [f"{o.index}: {o.reason}" for o in r.objects if not o.moved])
+        self.assertEqual(sorted(standing), sorted(on_easy), "every easy object stands on the target table")
 
     def test_c_scenario_script(self):
         with tempfile.TemporaryDirectory() as tmp:
