@@ -7,10 +7,12 @@ frame (through the map frame the server reports, no extra alignment). Bars (issu
 the mission succeeds, coverage >= 98% of the reachable free area, zero contacts, ATE RMSE
 of the samples <= 5 cm, max <= 15 cm, final heading error <= 1 deg.
 
-Registered houses: the ones that meet the bars today (measured, see
+Registered houses: some of those that meet the bars today (measured, see
 server/autonomy/slam/README.md): NONE on the default house and seed 2, GPS_PERIODIC on
-seeds 1 and 2. Not yet within the bars, so not registered: NONE on seeds 3-5 (ATE 6.6-8.0
-cm) and GPS_PERIODIC on the default house (5.7 cm). YOUBOT_E2E_SLAM_NONE and
+seeds 1 and 2 (seeds 3-5 meet them too; left out for CI time). Not yet within the bars,
+so not registered: NONE on seeds 1 (5.0 cm, at the bar) and 3-5 (6.6-8.0 cm) and
+GPS_PERIODIC on the default house (5.7 cm). With the wheel slip raised 3x (0.03), NONE
+on the default house must complete with ATE RMSE <= 10 cm. YOUBOT_E2E_SLAM_NONE and
 YOUBOT_E2E_SLAM_PERIODIC replace the lists (comma-separated, "default" or a seed).
 """
 
@@ -37,6 +39,8 @@ PERIODIC_HOUSES = houses("YOUBOT_E2E_SLAM_PERIODIC", "1,2")
 MIN_COVERAGE = 0.98
 MAX_ATE_RMSE = 0.05     # m
 MAX_ERROR = 0.15        # m
+MAX_ATE_RMSE_SLIP = 0.10  # m, with the wheel slip raised 3x
+DEFAULT_WHEEL_SLIP = 0.01  # sim/scenario/scenario.h
 MAX_HEADING = math.radians(1.0)
 WALL_LIMIT = 900.0      # s of wall time per exploration (bounded loop; not an assertion)
 POLL = 0.1              # s of wall time between samples
@@ -59,10 +63,10 @@ class SlamExploreE2E(unittest.TestCase):
         for line in cls.figures:
             print(line)
 
-    def explore_and_score(self, mode: str, seed: int | None) -> None:
-        label = f"{mode} {'default' if seed is None else f'seed {seed}'}"
+    def explore_and_score(self, mode: str, seed: int | None, slip: float | None = None) -> None:
+        label = f"{mode} {'default' if seed is None else f'seed {seed}'}" + (f" wheel slip {slip:g}" if slip else "")
         c = self.client
-        c.reset(seed=seed, mode=mode, cancel_mission=True)
+        c.reset(seed=seed, mode=mode, noise={"wheel_slip": slip} if slip else None, cancel_mission=True)
         started = c.start_explore(request_id=f"slam-{mode}-{seed}-{time.monotonic_ns()}")
         errors: list[float] = []
         last_sim = -1.0
@@ -94,6 +98,9 @@ class SlamExploreE2E(unittest.TestCase):
         self.assertGreater(len(errors), 20, line)
         self.assertGreaterEqual(truth.coverage, MIN_COVERAGE, line)
         self.assertEqual(truth.wall_contacts, 0, line)
+        if slip:  # raised slip: completes within the looser ATE bar
+            self.assertLessEqual(rmse, MAX_ATE_RMSE_SLIP, line)
+            return
         self.assertLessEqual(rmse, MAX_ATE_RMSE, line)
         self.assertLessEqual(max(errors), MAX_ERROR, line)
         self.assertLessEqual(truth.heading_error, MAX_HEADING, line)
@@ -102,6 +109,9 @@ class SlamExploreE2E(unittest.TestCase):
         for seed in NONE_HOUSES:
             with self.subTest(seed=seed):
                 self.explore_and_score("NONE", seed)
+
+    def test_no_gps_three_times_the_wheel_slip(self):
+        self.explore_and_score("NONE", None, slip=3 * DEFAULT_WHEEL_SLIP)
 
     def test_periodic_gps(self):
         for seed in PERIODIC_HOUSES:
