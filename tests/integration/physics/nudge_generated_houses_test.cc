@@ -58,11 +58,8 @@ TEST_F(NudgeGeneratedHousesTest, EveryOutOfReachEasyObjectIsNudgedIntoReach) {
       const sim::GroundTruth start = world_->Truth();
       Teleport(plan.base_pose);
       Settle(5);
-      const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
-      ASSERT_TRUE(to_above.ok) << to_above.error;
-      ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
-      ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
-      Settle(20);
+      RunNudge(planner, plan);
+      ASSERT_FALSE(HasFatalFailure());
       const sim::GroundTruth end = world_->Truth();
       const sim::ObjectTruth& o = end.objects[indices[i]];
       const perception::ObjectEstimate now = Estimate(o, table_.height);

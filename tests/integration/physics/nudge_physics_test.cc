@@ -24,25 +24,6 @@ namespace {
 class NudgePhysicsTest : public TableFixture {
  protected:
   void SetUp() override { LoadDefaultHouse(sim::TableKind::kEasy); }
-
-  // From the measured joints: to above the object, the nudge steps, then the arm straight up
-  // (before the base moves); the arm's world from the plan's base pose.
-  void RunNudge(const ArmMotionPlanner& planner, const NudgePlan& plan) {
-    const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
-    ASSERT_TRUE(to_above.ok) << to_above.error;
-    ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
-    ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
-    const JointVector q = io_->Tick().arm.joints;
-    const MotionResult up = planner.JointMove(q, {q[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
-    ASSERT_TRUE(up.ok) << up.error;
-    ArmStep rise;
-    rise.kind = ArmStep::Kind::kTrajectory;
-    rise.name = "up";
-    rise.trajectory = up.trajectory;
-    ArmSequence raise({rise});
-    ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
-    Settle(20);
-  }
 };
 
 TEST_F(NudgePhysicsTest, NudgesTheCentreObjectOutwardsThenPicksIt) {

@@ -17,6 +17,7 @@
 
 #include "server/autonomy/manipulation/arm_sequence.h"
 #include "server/autonomy/manipulation/grasp_planner.h"
+#include "server/autonomy/manipulation/nudge_planner.h"
 #include "sim/scenario/scenario.h"
 #include "sim/sim_robot_io.h"
 #include "sim/world/world.h"
@@ -134,6 +135,25 @@ class TableFixture : public ::testing::Test {
     w.tables.push_back({MapToBase(base, {table_.center.x(), table_.center.y(), 0}).head<2>(), table_.radius,
                         table_.height});
     return w;
+  }
+
+  // From the measured joints: to above the object, the nudge steps, then the arm straight up
+  // (before the base moves); the arm's world from the plan's base pose.
+  void RunNudge(const ArmMotionPlanner& planner, const NudgePlan& plan) {
+    const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
+    ASSERT_TRUE(to_above.ok) << to_above.error;
+    ArmSequence nudge(NudgeSteps(plan, to_above.trajectory));
+    ASSERT_EQ(Run(&nudge, 60.0), SequenceState::kDone) << nudge.error();
+    const JointVector q = io_->Tick().arm.joints;
+    const MotionResult up = planner.JointMove(q, {q[0], 0, 0, 0, 0}, WorldAt(plan.base_pose));
+    ASSERT_TRUE(up.ok) << up.error;
+    ArmStep rise;
+    rise.kind = ArmStep::Kind::kTrajectory;
+    rise.name = "up";
+    rise.trajectory = up.trajectory;
+    ArmSequence raise({rise});
+    ASSERT_EQ(Run(&raise, 20.0), SequenceState::kDone) << raise.error();
+    Settle(20);
   }
 
   double FromCentre(const Eigen::Vector3d& p) const { return (p.head<2>() - table_.center).norm(); }
