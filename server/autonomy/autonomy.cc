@@ -81,6 +81,19 @@ std::optional<Eigen::Vector2d> StraightAhead(const LidarScan& scan, const Eigen:
   return localization::TransformPoint(pose, laser);
 }
 
+// The tick input of the behaviours that drive the base, the arm and the sensors.
+missions::IdentifyTickInput TickInput(const SensorFrame& sensors, const PoseEstimate& estimate,
+                                      const BaseVelocity& previous, double dt) {
+  missions::IdentifyTickInput input;
+  input.time = sensors.time;
+  input.pose = estimate.pose;
+  input.measured = estimate.velocity;
+  input.previous = previous;
+  input.dt = dt;
+  input.sensors = &sensors;
+  return input;
+}
+
 }  // namespace
 
 Autonomy::Autonomy(LocalizationMode mode) : impl_(std::make_unique<Impl>(mode, AutonomyOptions{})) {}
@@ -140,14 +153,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());
   }
   if (s.identify && s.identify->status().state == BehaviorState::kRunning) {
-    missions::IdentifyTickInput input;
-    input.time = sensors.time;
-    input.pose = estimate.pose;
-    input.measured = estimate.velocity;
-    input.previous = s.previous;
-    input.dt = dt;
-    input.sensors = &sensors;
-    command = s.identify->Tick(input, s.mapper);
+    command = s.identify->Tick(TickInput(sensors, estimate, s.previous, dt), s.mapper);
     s.status = s.identify->status();
     if (s.status.state == BehaviorState::kSucceeded) s.tables = s.identify->tables();
     command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());
@@ -157,14 +163,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     }
   }
   if (s.transfer && s.transfer->status().state == BehaviorState::kRunning) {
-    missions::TransferTickInput input;
-    input.time = sensors.time;
-    input.pose = estimate.pose;
-    input.measured = estimate.velocity;
-    input.previous = s.previous;
-    input.dt = dt;
-    input.sensors = &sensors;
-    command = s.transfer->Tick(input, s.mapper);
+    command = s.transfer->Tick(TickInput(sensors, estimate, s.previous, dt), s.mapper);
     s.status = s.transfer->status();
     s.transfers = s.transfer->transfers();
     s.transfer_progress = s.transfer->progress();

@@ -5,25 +5,21 @@
 #include <utility>
 
 namespace youbot::autonomy::manipulation {
-namespace {
-
-ArmStep Trajectory(std::string name, const JointTrajectory& t) {
+ArmStep TrajectoryStep(std::string name, const JointTrajectory& trajectory) {
   ArmStep s;
   s.kind = ArmStep::Kind::kTrajectory;
   s.name = std::move(name);
-  s.trajectory = t;
+  s.trajectory = trajectory;
   return s;
 }
 
-ArmStep Gripper(std::string name, bool close) {
+ArmStep GripperStep(std::string name, bool close) {
   ArmStep s;
   s.kind = ArmStep::Kind::kGripper;
   s.name = std::move(name);
   s.close = close;
   return s;
 }
-
-}  // namespace
 
 ArmSequence::ArmSequence(std::vector<ArmStep> steps, const ArmSequenceOptions& options)
     : steps_(std::move(steps)), options_(options) {
@@ -99,26 +95,26 @@ SequenceState ArmSequence::Tick(const SensorFrame& sensors, CommandFrame* comman
 
 std::vector<ArmStep> PickSteps(const GraspPlan& grasp, const JointTrajectory& to_pre) {
   std::vector<ArmStep> steps;
-  steps.push_back(Gripper("open", false));
-  steps.push_back(Trajectory("to pre-grasp", to_pre));
-  steps.push_back(Trajectory("approach", grasp.approach));
-  steps.push_back(Gripper("close", true));
+  steps.push_back(GripperStep("open", false));
+  steps.push_back(TrajectoryStep("to pre-grasp", to_pre));
+  steps.push_back(TrajectoryStep("approach", grasp.approach));
+  steps.push_back(GripperStep("close", true));
   ArmStep check;
   check.kind = ArmStep::Kind::kCheckHeld;
   check.name = "check hold";
   check.grasp = grasp;
   steps.push_back(check);
-  steps.push_back(Trajectory("lift", grasp.lifting));
+  steps.push_back(TrajectoryStep("lift", grasp.lifting));
   return steps;
 }
 
 std::vector<ArmStep> PlaceSteps(const PlacePlan& place, const JointTrajectory& to_above, const JointTrajectory& away) {
   std::vector<ArmStep> steps;
-  steps.push_back(Trajectory("over the spot", to_above));
-  steps.push_back(Trajectory("lower", place.lowering));
-  steps.push_back(Gripper("release", false));
-  steps.push_back(Trajectory("retreat", place.retreating));
-  steps.push_back(Trajectory("away", away));
+  steps.push_back(TrajectoryStep("over the spot", to_above));
+  steps.push_back(TrajectoryStep("lower", place.lowering));
+  steps.push_back(GripperStep("release", false));
+  steps.push_back(TrajectoryStep("retreat", place.retreating));
+  steps.push_back(TrajectoryStep("away", away));
   return steps;
 }
 

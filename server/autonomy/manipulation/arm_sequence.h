@@ -62,6 +62,10 @@ class ArmSequence {
   std::string error_;
 };
 
+// One trajectory step / one gripper step.
+ArmStep TrajectoryStep(std::string name, const JointTrajectory& trajectory);
+ArmStep GripperStep(std::string name, bool close);
+
 // Open, joint move to the pre-grasp, approach, close, check the hold, lift.
 std::vector<ArmStep> PickSteps(const GraspPlan& grasp, const JointTrajectory& to_pre);
 // Move above the spot, lower, open, retreat, then `away` (e.g. to the stow pose).

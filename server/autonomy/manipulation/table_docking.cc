@@ -48,4 +48,23 @@ Eigen::Vector3d StagingPose(const TableEstimate& table, double bearing, double o
   return pose;
 }
 
+std::vector<Eigen::Vector3d> AroundTable(const TableEstimate& table, const Eigen::Vector3d& from,
+                                         const Eigen::Vector3d& to, double radius, double step) {
+  const Eigen::Vector2d a = from.head<2>() - table.center;
+  const Eigen::Vector2d b = to.head<2>() - table.center;
+  const double start = std::atan2(a.y(), a.x());
+  const double sweep = WrapAngle(std::atan2(b.y(), b.x()) - start);
+  const double turn = WrapAngle(to.z() - from.z());
+  const int n = std::max(1, static_cast<int>(std::ceil(std::abs(sweep) / std::max(step, 1e-3))));
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    const double bearing = start + s * sweep;
+    const Eigen::Vector2d p = table.center + radius * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+    out.emplace_back(p.x(), p.y(), WrapAngle(from.z() + s * turn));
+  }
+  out.push_back(to);
+  return out;
+}
+
 }  // namespace youbot::autonomy::manipulation

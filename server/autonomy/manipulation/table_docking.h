@@ -13,10 +13,16 @@
 //     frame) with speed and yaw-rate limits, slower when the goal is near.
 //   * StagingPose: the dock pose pushed radially outwards, reachable by the global planner
 //     (the dock pose itself lies inside the costmap's inflation of the table).
+//   * AroundTable: waypoints from one pose next to a table to another (e.g. side-on grasp
+//     dock to front-on nudge dock): radially out to `radius` from the centre keeping the
+//     yaw, along that circle in steps of at most `step` rad while the yaw turns to the final
+//     one (at that radius the turning base clears the table), radially in to the goal.
 #ifndef YOUBOT_SERVER_AUTONOMY_MANIPULATION_TABLE_DOCKING_H_
 #define YOUBOT_SERVER_AUTONOMY_MANIPULATION_TABLE_DOCKING_H_
 
 #include <cmath>
+
+#include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
@@ -57,6 +63,8 @@ BaseVelocity DockVelocity(const Eigen::Vector3d& base_pose, const Eigen::Vector3
                           const DockControlOptions& options = {});
 Eigen::Vector3d StagingPose(const TableEstimate& table, double bearing, double offset, const ArmGeometry& arm = {},
                             const DockOptions& dock = {});
+std::vector<Eigen::Vector3d> AroundTable(const TableEstimate& table, const Eigen::Vector3d& from,
+                                         const Eigen::Vector3d& to, double radius, double step = 0.3);
 
 }  // namespace youbot::autonomy::manipulation
 

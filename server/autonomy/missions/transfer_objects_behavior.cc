@@ -14,6 +14,8 @@ namespace youbot::autonomy::missions {
 namespace {
 
 using manipulation::ArmStep;
+using manipulation::GripperStep;
+using manipulation::TrajectoryStep;
 using manipulation::JointVector;
 using manipulation::WrapAngle;
 
@@ -35,22 +37,6 @@ manipulation::JointTrajectory Reversed(const manipulation::JointTrajectory& t) {
     r.points.push_back(t.points[i]);
   }
   return r;
-}
-
-ArmStep TrajectoryStep(std::string name, manipulation::JointTrajectory t) {
-  ArmStep s;
-  s.kind = ArmStep::Kind::kTrajectory;
-  s.name = std::move(name);
-  s.trajectory = std::move(t);
-  return s;
-}
-
-ArmStep GripperStep(std::string name, bool close) {
-  ArmStep s;
-  s.kind = ArmStep::Kind::kGripper;
-  s.name = std::move(name);
-  s.close = close;
-  return s;
 }
 
 double JointDistance(const JointVector& a, const JointVector& b) {
@@ -269,6 +255,8 @@ void TransferObjectsBehavior::StartArm(ArmTask task, std::vector<ArmStep> steps)
     case ArmTask::kPlace: sub_phase_ = "placing"; break;
     case ArmTask::kHome: sub_phase_ = "stowing"; break;
     case ArmTask::kRecover: sub_phase_ = "recovering"; break;
+    case ArmTask::kNudge: sub_phase_ = "nudging"; break;
+    case ArmTask::kNudgeHome: sub_phase_ = "stowing"; break;
     case ArmTask::kCancelStow: sub_phase_ = "stowing (canceling)"; break;
     case ArmTask::kNone: break;
   }
@@ -305,10 +293,89 @@ void TransferObjectsBehavior::NextItem() {
   retry_offset_ = 0.0;
   redocks_ = 0;
   progress_.attempts = 0;
-  progress_.item = std::min(done_items_ + 1, std::max(progress_.item_count, done_items_ + 1));
+  progress_.item_count = std::max(progress_.item_count, done_items_);
+  progress_.item = std::min(done_items_ + 1, std::max(progress_.item_count, 1));
 }
 
-bool TransferObjectsBehavior::TryNudge(const perception::ObjectEstimate&) { return false; }
+bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
+                                       std::span<const perception::ObjectEstimate> others) {
+  if (options_.max_nudges <= 0 || object.posture != perception::ObjectPosture::kStanding) return false;
+  const int done = static_cast<int>(std::count_if(nudged_.begin(), nudged_.end(), [&](const Eigen::Vector3d& p) {
+    return (p.head<2>() - object.center.head<2>()).norm() < 0.06;
+  }));
+  if (done >= options_.max_nudges) {
+    last_error_ = "still out of reach after a nudge";
+    return false;
+  }
+  const manipulation::NudgePlan plan = manipulation::ChooseNudge(
+      object, others, source_, planner_, input.sensors->arm.joints, options_.nudge, options_.grasp, options_.dock);
+  if (!plan.ok) {
+    last_error_ = "no nudge: " + plan.reason;
+    return false;
+  }
+  nudge_ = plan;
+  nudge_object_ = object;
+  nudge_others_.assign(others.begin(), others.end());
+  const double radius = options_.dock.standoff + options_.around_offset;
+  StartWaypoints(manipulation::AroundTable(source_, input.pose, plan.base_pose, radius), AfterWaypoints::kNudge,
+                 input);
+  return true;
+}
+
+void TransferObjectsBehavior::StartWaypoints(std::vector<Eigen::Vector3d> waypoints, AfterWaypoints after,
+                                             const TransferTickInput& input) {
+  waypoints_ = std::move(waypoints);
+  waypoint_ = 0;
+  after_ = after;
+  phase_ = Phase::kWaypoints;
+  phase_time_ = input.time;
+  dock_best_ = 1e9;
+  dock_best_time_ = input.time;
+  sub_phase_ = "docking";
+}
+
+void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
+  const JointVector& joints = input.sensors->arm.joints;
+  if (after_ == AfterWaypoints::kConfirmScan) {
+    confirming_ = true;
+    StartScan(ScanPurpose::kSource, input);
+    return;
+  }
+  if (after_ == AfterWaypoints::kSourceDock) {
+    StartDocking(bearing_, input);
+    staged_ = true;
+    return;
+  }
+  // At the nudge dock: re-plan from the pose reached.
+  manipulation::NudgePlan plan = manipulation::PlanNudge(nudge_object_, nudge_others_, source_, input.pose, planner_,
+                                                         joints, options_.nudge, options_.grasp, options_.dock);
+  manipulation::MotionResult to_above;
+  if (plan.ok) {
+    to_above = planner_.JointMove(joints, plan.q_above, WorldAt(input.pose, source_, nudge_others_));
+    if (!to_above.ok) plan.reason = "no arm move above the object: " + to_above.error;
+  }
+  nudged_.push_back(plan.ok ? plan.expected.center : nudge_object_.center);
+  if (!plan.ok || !to_above.ok) {
+    last_error_ = "no nudge from the dock reached: " + plan.reason;
+    LeaveNudgeDock(input);
+    return;
+  }
+  nudge_ = plan;
+  StartArm(ArmTask::kNudge, manipulation::NudgeSteps(plan, to_above.trajectory));
+}
+
+void TransferObjectsBehavior::LeaveNudgeDock(const TransferTickInput& input) {
+  // Back to a side-on dock at the (predicted) object's bearing, then a re-scan decides.
+  const Eigen::Vector2d d = nudge_.expected.center.head<2>() - source_.center;
+  const double bearing = nudge_.ok ? std::atan2(d.y(), d.x()) : manipulation::DockBearingOf(source_, input.pose);
+  bearing_ = bearing;
+  item_position_.reset();
+  const Eigen::Vector3d dock = manipulation::DockPose(source_, bearing, kinematics_.geometry(), options_.dock);
+  const double radius = options_.dock.standoff + options_.around_offset;
+  auto w = manipulation::AroundTable(source_, input.pose, dock, radius);
+  w.pop_back();  // the docking move does the last leg along the dock circle
+  StartWaypoints(std::move(w), AfterWaypoints::kSourceDock, input);
+}
 
 void TransferObjectsBehavior::Analyse(const TransferTickInput& input) {
   const perception::MapCloud cloud = perception::StitchClouds(clouds_, options_.stitch);
@@ -331,7 +398,9 @@ void TransferObjectsBehavior::Analyse(const TransferTickInput& input) {
   // Closed-loop correction: the dock pose from the table as seen now.
   const Eigen::Vector3d dock = manipulation::DockPose(t, bearing_, kinematics_.geometry(), options_.dock);
   const manipulation::DockErrorValue e = manipulation::DockError(input.pose, dock);
-  if (purpose_ != ScanPurpose::kVerify && realigns_ < options_.max_realigns &&
+  const bool confirming = confirming_;
+  confirming_ = false;
+  if (purpose_ != ScanPurpose::kVerify && !confirming && realigns_ < options_.max_realigns &&
       (e.distance > options_.realign_distance || std::abs(e.yaw) > options_.realign_yaw)) {
     ++realigns_;
     StartDocking(bearing_, input);
@@ -358,9 +427,19 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
     progress_.item_count = done_items_ + static_cast<int>(objects.size());
     progress_.item = std::min(done_items_ + 1, std::max(1, progress_.item_count));
     if (objects.empty()) {
+      if (!confirmed_) {
+        // Look again from farther out before calling the table empty.
+        confirmed_ = true;
+        const double b = manipulation::DockBearingOf(source_, input.pose, kinematics_.geometry());
+        StartWaypoints({manipulation::StagingPose(source_, b, options_.staging_offsets.front(), kinematics_.geometry(),
+                                                  options_.dock)},
+                       AfterWaypoints::kConfirmScan, input);
+        return;
+      }
       Finish(BehaviorState::kSucceeded);
       return;
     }
+    confirmed_ = false;
     const auto choices = manipulation::RankObjects(objects, source_, planner_, joints, options_.min_clearance,
                                                    options_.grasp, options_.dock);
     const manipulation::ObjectChoice* choice = &choices.front();
@@ -394,9 +473,15 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
         }
       }
       if (choice_bearing == choice->bearing) {
-        if (TryNudge(object)) return;
+        std::vector<perception::ObjectEstimate> others;
+        for (size_t i = 0; i < objects.size(); ++i) {
+          if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
+        }
+        last_error_.clear();
+        if (TryNudge(input, object, others)) return;
         const bool reach = choice->reason.find("reach") != std::string::npos;
-        FailItem((reach ? "out of reach: " : "not graspable: ") + choice->reason);
+        FailItem((reach ? "out of reach: " : "not graspable: ") + choice->reason +
+                 (last_error_.empty() ? "" : "; " + last_error_));
         continue;
       }
     } else if (!choice->graspable) {
@@ -600,6 +685,13 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
         TravelTo(Site::kSource, source_bearing_);
       }
       return;
+    case ArmTask::kNudge:
+      if (!ok) last_error_ = "nudge: " + error;
+      StartHome(input, false, ArmTask::kNudgeHome);
+      return;
+    case ArmTask::kNudgeHome:
+      LeaveNudgeDock(input);
+      return;
     case ArmTask::kCancelStow:
     case ArmTask::kNone:
       return;
@@ -713,6 +805,40 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
         at_table_ = false;
         phase_ = Phase::kPlanning;
       }
+      break;
+    }
+    case Phase::kWaypoints: {
+      if (waypoint_ >= waypoints_.size()) {
+        WaypointsDone(input);
+        break;
+      }
+      const bool last = waypoint_ + 1 == waypoints_.size();
+      const Eigen::Vector3d& target = waypoints_[waypoint_];
+      const manipulation::DockErrorValue e = manipulation::DockError(input.pose, target);
+      const double score = e.distance + 0.3 * std::abs(e.yaw);
+      if (score < dock_best_ - 0.005) {
+        dock_best_ = score;
+        dock_best_time_ = input.time;
+      }
+      const bool reached = last ? e.within(options_.dock_control) : e.distance < 0.03 && std::abs(e.yaw) < 0.05;
+      if (reached || input.time - dock_best_time_ > options_.dock_stall_time) {
+        ++waypoint_;
+        dock_best_ = 1e9;
+        dock_best_time_ = input.time;
+        if (waypoint_ >= waypoints_.size()) {
+          command.base = {};
+          const bool still = std::hypot(input.measured.forward, input.measured.lateral) < options_.settle_speed &&
+                             std::abs(input.measured.yaw_rate) < 0.05;
+          if (!still) --waypoint_;  // wait for the base to stop at the last one
+          else WaypointsDone(input);
+          break;
+        }
+      }
+      if (input.time - phase_time_ > 4 * options_.dock_timeout) {
+        waypoint_ = waypoints_.size();
+        break;
+      }
+      command.base = manipulation::DockVelocity(input.pose, waypoints_[waypoint_], options_.dock_control);
       break;
     }
     case Phase::kDocking: {

@@ -32,10 +32,15 @@
 //               spot to count as moved;
 //   homing      the empty arm back to `home`; then undock and back to the source.
 // It ends kSucceeded when a scan of the source table shows no object that has not already
-// failed (the per-object outcomes are in transfers()), kFailed when a table cannot be
+// failed, confirmed by a second scan from the staging pose (from the dock the narrow view
+// misses the near part of the table top) (the per-object outcomes are in transfers()), kFailed when a table cannot be
 // reached or seen, or the held object cannot be placed anywhere (it stays stowed).
-// Objects the arm cannot reach from any dock (near the table centre) are reported "out of
-// reach"; a nudge primitive would push them outwards first (TryNudge, not wired yet).
+// Objects the arm cannot reach from any side-on dock (near the table centre) are nudged
+// outwards first (manipulation/nudge_planner.h): the base goes round to the front-on nudge
+// dock (AroundTable waypoints: out, along a circle while turning, in), the nudge is
+// re-planned from the pose reached, NudgeSteps run, the arm goes home, the base returns to
+// a side-on dock and re-scans. At most max_nudges per object; an object still out of reach
+// (or with no feasible nudge) is reported "out of reach" with the reason.
 //
 // Cancel(): the base gets zero velocity at once. The arm is made safe first: a held
 // object stays held and goes to the stow pose, an empty gripper opens and the arm goes
@@ -61,6 +66,7 @@
 #include "server/autonomy/manipulation/arm_sequence.h"
 #include "server/autonomy/manipulation/grasp_planner.h"
 #include "server/autonomy/manipulation/manipulation_json.h"
+#include "server/autonomy/manipulation/nudge_planner.h"
 #include "server/autonomy/manipulation/table_docking.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/identify_tables_behavior.h"
@@ -92,6 +98,9 @@ struct TransferObjectsOptions {
   manipulation::StowOptions stow;
   manipulation::PlacementOptions placement = {0.08, 0.14};  // spots 14 cm apart: room for the open pads
   manipulation::ArmSequenceOptions sequence;
+  manipulation::NudgeOptions nudge;
+  int max_nudges = 1;             // per object; 0 disables nudging
+  double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
   std::vector<double> staging_offsets = {0.35, 0.25, 0.45, 0.55};  // tried in order
   int staging_bearings = 8;       // other bearings tried each side, 0.2 rad apart
   double casing_x = -0.2;         // m, casing axis in the base frame
@@ -129,7 +138,8 @@ struct TransferObjectsOptions {
   manipulation::JointVector home = {0.0, 0.0, 0.0, 0.0, 0.0};  // empty arm while driving
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
-                                                docking_safety, dock_control, grasp, stow, placement, sequence, staging_offsets,
+                                                docking_safety, dock_control, grasp, stow, placement, sequence, nudge, max_nudges,
+                                                around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
                                                 pan_tolerance, pan_timeout, depth_timeout, settle_speed,
                                                 dock_timeout, dock_stall_time, undock_tolerance, realign_distance,
@@ -160,15 +170,18 @@ class TransferObjectsBehavior {
   const TransferProgress& progress() const { return progress_; }
   // True while the base moves next to a table (docking, undocking, orbiting): the caller
   // limits those commands with options().docking_safety instead of the normal margins.
-  bool docking() const { return phase_ == Phase::kDocking || phase_ == Phase::kUndocking; }
+  bool docking() const {
+    return phase_ == Phase::kDocking || phase_ == Phase::kUndocking || phase_ == Phase::kWaypoints;
+  }
   const TransferObjectsOptions& options() const { return options_; }
   // Where this transfer set objects down (map frame).
   const std::vector<Eigen::Vector2d>& placed() const { return placed_; }
 
  private:
-  enum class Phase { kPlanning, kApproaching, kDocking, kScanning, kArm, kUndocking, kDone };
+  enum class Phase { kPlanning, kApproaching, kDocking, kScanning, kArm, kUndocking, kWaypoints, kDone };
+  enum class AfterWaypoints { kNudge, kSourceDock, kConfirmScan };
   enum class Site { kSource, kTarget };
-  enum class ArmTask { kNone, kPick, kStow, kPlace, kHome, kRecover, kCancelStow };
+  enum class ArmTask { kNone, kPick, kStow, kPlace, kHome, kRecover, kNudge, kNudgeHome, kCancelStow };
   enum class ScanPurpose { kSource, kTarget, kVerify };
 
   manipulation::TableEstimate& table(Site s) { return s == Site::kSource ? source_ : target_; }
@@ -187,7 +200,13 @@ class TransferObjectsBehavior {
   void NextItem();
   // A hook for pushing an object that no dock can reach outwards (returns false: no nudge
   // primitive yet).
-  bool TryNudge(const perception::ObjectEstimate& object);
+  // Starts a nudge of `object` when one is feasible (false otherwise, with the reason in
+  // last_error_).
+  bool TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
+                std::span<const perception::ObjectEstimate> others);
+  void StartWaypoints(std::vector<Eigen::Vector3d> waypoints, AfterWaypoints after, const TransferTickInput& input);
+  void WaypointsDone(const TransferTickInput& input);
+  void LeaveNudgeDock(const TransferTickInput& input);
   // The arm's obstacles at a table: the robot, the table, and `objects` on it as boxes.
   manipulation::ArmWorld WorldAt(const Eigen::Vector3d& pose, const manipulation::TableEstimate& t,
                                  std::span<const perception::ObjectEstimate> objects = {}) const;
@@ -250,6 +269,16 @@ class TransferObjectsBehavior {
   // Arm.
   std::optional<manipulation::ArmSequence> sequence_;
   ArmTask arm_task_ = ArmTask::kNone;
+  // Nudging and waypoint moves.
+  std::vector<Eigen::Vector3d> waypoints_;
+  size_t waypoint_ = 0;
+  AfterWaypoints after_ = AfterWaypoints::kSourceDock;
+  manipulation::NudgePlan nudge_;
+  perception::ObjectEstimate nudge_object_;
+  std::vector<perception::ObjectEstimate> nudge_others_;
+  std::vector<Eigen::Vector3d> nudged_;  // predicted positions of nudged objects
+  bool confirming_ = false;  // the empty-table check from farther out is running
+  bool confirmed_ = false;
   // Cancel.
   bool canceling_ = false;
   double cancel_time_ = -1.0;

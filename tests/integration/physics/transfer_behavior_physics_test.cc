@@ -4,7 +4,7 @@
 // that started on the easy table must end on the empty table standing (tilt < 10 deg) or
 // still on the easy table, none on the floor; the reported outcomes must match the truth.
 // The default house's easy table has one object 5 cm from its centre, which the arm
-// cannot reach from any dock (manipulation README): it must be reported out of reach.
+// cannot reach from any side-on dock (manipulation README): it is nudged outwards first.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -162,11 +162,10 @@ TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfTheDefaultHouse) {
   EXPECT_EQ(o.on_floor, 0);
   EXPECT_EQ(o.on_target_standing + o.still_on_source, o.source_objects);
   EXPECT_EQ(o.reported_moved, o.on_target_standing);
-  // One object stands 5 cm from the centre, out of the arm's reach from any dock.
-  EXPECT_GE(o.on_target_standing, o.source_objects - 1);
-  int out_of_reach = 0;
-  for (const auto& rep : o.reports) out_of_reach += rep.reason.find("out of reach") != std::string::npos ? 1 : 0;
-  EXPECT_EQ(o.on_target_standing + out_of_reach, o.source_objects);
+  // All five, including the one 5 cm from the centre (out of reach from any side-on dock
+  // until it is nudged outwards).
+  EXPECT_EQ(o.on_target_standing, o.source_objects);
+  EXPECT_EQ(o.reported_moved, o.source_objects);
 }
 
 // Generated houses, when YOUBOT_TRANSFER_SEEDS lists seeds (e.g. "1,2,3"); a figure run,

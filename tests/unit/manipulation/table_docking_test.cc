@@ -82,5 +82,30 @@ TEST(TableDockingTest, StagingPoseIsRadiallyOutside) {
   EXPECT_NEAR(d.normalized().dot(Eigen::Vector2d(std::cos(bearing), std::sin(bearing))), 1.0, 1e-9);
 }
 
+TEST(TableDockingTest, AroundTableKeepsTheTurningBaseOffTheTable) {
+  const TableEstimate table{{1.0, 2.0}, 0.4, 0.185};
+  const Eigen::Vector3d from = DockPose(table, 0.3);
+  // Front-on, facing the centre from bearing -1.2.
+  const double b = -1.2;
+  const Eigen::Vector3d to(table.center.x() + 0.715 * std::cos(b), table.center.y() + 0.715 * std::sin(b),
+                           WrapAngle(b + kPi));
+  const double radius = 1.0;
+  const auto w = AroundTable(table, from, to, radius, 0.3);
+  ASSERT_GE(w.size(), 3u);
+  EXPECT_NEAR(DockError(w.back(), to).distance, 0.0, 1e-12);
+  EXPECT_NEAR(w.front().z(), from.z(), 1e-12);
+  EXPECT_NEAR(w[w.size() - 2].z(), to.z(), 1e-9);
+  // A turning base (half diagonal 0.337 m) at every circle waypoint clears the rim; the
+  // bearing changes by at most the step between them.
+  for (size_t i = 0; i + 1 < w.size(); ++i) {
+    EXPECT_NEAR((w[i].head<2>() - table.center).norm(), radius, 1e-9);
+    EXPECT_GT(radius - 0.337, table.radius);
+    if (i > 0) {
+      const Eigen::Vector2d p = w[i - 1].head<2>() - table.center, q = w[i].head<2>() - table.center;
+      EXPECT_LE(std::abs(WrapAngle(std::atan2(q.y(), q.x()) - std::atan2(p.y(), p.x()))), 0.3 + 1e-9);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace youbot::autonomy::manipulation
