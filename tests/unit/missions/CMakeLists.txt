@@ -1,0 +1,8 @@
+# Unit tests of server/autonomy/missions behaviours on synthetic sensor frames.
+include(GoogleTest)
+if(NOT TARGET youbot_autonomy_missions)
+  return()
+endif()
+add_executable(youbot_transfer_behavior_tests transfer_objects_behavior_test.cc)
+target_link_libraries(youbot_transfer_behavior_tests PRIVATE youbot_autonomy_missions GTest::gtest_main)
+gtest_discover_tests(youbot_transfer_behavior_tests DISCOVERY_TIMEOUT 60)
