@@ -19,9 +19,6 @@ grpc::Status MapServiceImpl::GetMap(grpc::ServerContext*, const v1::GetMapReques
   auto map = c_.hub.map.Get();
   if (!map) return NoMap();
   *resp = *map;
-  if (resp->tables().empty())
-    if (auto tables = LatestTables(c_.missions.List(MissionRunner::kDefaultHistory)))
-      for (auto& t : *tables) *resp->add_tables() = std::move(t);
   return grpc::Status::OK;
 }
 
@@ -79,9 +76,11 @@ grpc::Status MapServiceImpl::ExportMap(grpc::ServerContext* ctx, const v1::Expor
 
 grpc::Status MapServiceImpl::ListTables(grpc::ServerContext*, const v1::ListTablesRequest*,
                                         v1::ListTablesResponse* resp) {
-  // The last identification's tables; empty before one succeeded.
-  if (auto tables = LatestTables(c_.missions.List(MissionRunner::kDefaultHistory)))
-    for (auto& t : *tables) *resp->add_tables() = std::move(t);
+  // The current world's last identification, whichever mission ran it (IdentifyTables or
+  // a TransferObjects full chain); empty before one succeeded since the last Reset.
+  std::vector<autonomy::TableReport> tables;
+  if (c_.runner.RequireIdentifiedTables(&tables).ok())
+    for (const auto& t : tables) ToProto(t, resp->add_tables());
   return grpc::Status::OK;
 }
 

@@ -44,15 +44,6 @@ void ToProto(const autonomy::TableReport& t, v1::TableObservation* out) {
   }
 }
 
-std::optional<std::vector<v1::TableObservation>> LatestTables(const std::vector<v1::Mission>& missions) {
-  // Newest first (MissionRunner::List); take the first succeeded identification.
-  for (const v1::Mission& m : missions) {
-    if (m.kind() != v1::IDENTIFY_TABLES || m.state() != v1::SUCCEEDED || !m.has_identify_tables()) continue;
-    return std::vector<v1::TableObservation>(m.identify_tables().tables().begin(), m.identify_tables().tables().end());
-  }
-  return std::nullopt;
-}
-
 void IdentifyTablesTask::Start(MissionContext& ctx, v1::Mission& mission) {
   started_ = ctx.sim_time;
   if (!ctx.autonomy.explored() && !explore_first_) {

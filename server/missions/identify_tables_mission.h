@@ -5,7 +5,6 @@
 #ifndef YOUBOT_SERVER_MISSIONS_IDENTIFY_TABLES_MISSION_H_
 #define YOUBOT_SERVER_MISSIONS_IDENTIFY_TABLES_MISSION_H_
 
-#include <optional>
 #include <vector>
 
 #include "server/missions/mission_task.h"
@@ -33,9 +32,6 @@ v1::TableKind ToProto(autonomy::TableKind kind);
 
 // A table report as the API's TableObservation.
 void ToProto(const autonomy::TableReport& table, v1::TableObservation* out);
-
-// The tables of the newest succeeded IDENTIFY_TABLES mission among `missions`.
-std::optional<std::vector<v1::TableObservation>> LatestTables(const std::vector<v1::Mission>& missions);
 
 }  // namespace youbot::server
 

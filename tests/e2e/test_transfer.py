@@ -103,11 +103,12 @@ class TransferE2E(unittest.TestCase):
         self.assertTrue(all(0.0 <= f <= 1.0 for f in fractions))
         self.assertGreater(max(fractions), 0.3, "the chain's exploring and identifying stages fill the bar")
 
-        # The chain identified the tables: the map snapshots serve them. (ListTables serves
-        # the results of IDENTIFY_TABLES missions only, so it does not see the chain's.)
+        # The chain identified the tables: the map snapshots and ListTables serve them.
         snap = next(iter(c.stream_map(rate=10, timeout=30, count=1)))
         kinds = sorted(common_pb2.TableKind.Name(t.kind) for t in snap.tables)
         self.assertEqual(kinds, ["EASY", "EMPTY", "HARD"], "map snapshots carry the identified tables")
+        listed = sorted(common_pb2.TableKind.Name(t.kind) for t in c.list_tables())
+        self.assertEqual(listed, ["EASY", "EMPTY", "HARD"], "ListTables serves the chain's identification")
         sim_s = final.finished_sim_time - final.created_sim_time
         self.figures.append(f"transfer e2e: {mission_pb2.MissionState.Name(final.state)} after {sim_s:.1f} s of "
                             f"sim time ({wall:.0f} s wall), phase '{final.phase}', error '{final.error}'")

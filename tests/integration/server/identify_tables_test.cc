@@ -81,6 +81,15 @@ TEST_F(ServerTest, IdentifyTablesOnTheDefaultHouseMatchesGroundTruth) {
   auto c4 = Ctx(false);
   ASSERT_TRUE(map_->GetMap(c4.get(), {}, &snap).ok());
   EXPECT_EQ(snap.tables_size(), found.size());
+
+  // A Reset makes a new world: the old world's tables are not served for it.
+  v1::ResetResponse reset;
+  auto c5 = Ctx();
+  ASSERT_TRUE(sim_->Reset(c5.get(), {}, &reset).ok());
+  v1::ListTablesResponse after_reset;
+  auto c6 = Ctx(false);
+  ASSERT_TRUE(map_->ListTables(c6.get(), {}, &after_reset).ok());
+  EXPECT_EQ(after_reset.tables_size(), 0);
 }
 
 // One call from a fresh house: explore_first explores, then identifies.
