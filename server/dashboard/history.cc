@@ -103,7 +103,7 @@ std::vector<v1::ServerEvent> ActivityEvents::OnState(const v1::RobotState& s) {
       const double py = a.estimated_pose().y() + (std::sin(yaw_mid) * vf + std::cos(yaw_mid) * vl) * dt;
       const double jump = std::hypot(s.estimated_pose().x() - px, s.estimated_pose().y() - py);
       const double yaw_jump = std::abs(WrapAngle(s.estimated_pose().yaw() - a.estimated_pose().yaw() - w * dt));
-      if (jump > kJump || yaw_jump > kYawJump) {
+      if (jump > kJump + kJumpRate * dt || yaw_jump > kYawJump + kYawJumpRate * dt) {
         char buf[160];
         std::snprintf(buf, sizeof buf, "the estimate moved %.2f m and %.2f rad beyond odometry, to %s",
                       jump, yaw_jump, Xy(s.estimated_pose().x(), s.estimated_pose().y()).c_str());

@@ -53,8 +53,9 @@ class History {
 //     kGoalMove, or a point of the new path lies more than kPathTolerance off the previous
 //     path (a new route to the same goal; following and trimming the path is no replan).
 //   - "loop_closure" (localization NONE) or "pose_correction" (GPS modes): between two
-//     states at most kMaxJumpDt of sim time apart, the estimate moved more than kJump
-//     (or kYawJump) beyond what the measured velocity explains (mid-point integration).
+//     states dt <= kMaxJumpDt of sim time apart, the estimate moved more than
+//     kJump + kJumpRate * dt (or kYawJump + kYawJumpRate * dt) beyond what the measured
+//     velocity explains (mid-point integration).
 //     States further apart (the gateway forwards at most 25 per wall second, so at sim
 //     speeds above about 10) are not compared.
 // A new world (OnScene with another reset count) forgets all previous snapshots.
@@ -62,8 +63,12 @@ class ActivityEvents {
  public:
   static constexpr double kGoalMove = 0.10;       // m
   static constexpr double kPathTolerance = 0.15;  // m
-  static constexpr double kJump = 0.10;           // m beyond odometry
-  static constexpr double kYawJump = 0.10;        // rad beyond odometry
+  static constexpr double kJump = 0.10;           // m beyond odometry, plus kJumpRate * dt
+  static constexpr double kYawJump = 0.10;        // rad beyond odometry, plus kYawJumpRate * dt
+  // The mid-point prediction misses what the velocity did between two states (a turn
+  // starting or ending, wheel slip): its error grows with the states' spacing.
+  static constexpr double kJumpRate = 0.2;        // m/s
+  static constexpr double kYawJumpRate = 0.5;     // rad/s
   static constexpr double kMaxJumpDt = 0.5;       // s of sim time
 
   void OnScene(const v1::SceneModel& scene);

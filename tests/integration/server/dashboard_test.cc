@@ -366,6 +366,30 @@ TEST(DashboardHistory, DecimatesAndForgetsOnReset) {
   EXPECT_EQ(h.ToProto().trajectory_size(), 0);
 }
 
+// A turn that starts between two states 0.4 s apart (the gateway's spacing at high sim
+// speed) is odometry's own motion, not a pose correction; a real jump still is one.
+TEST(DashboardEvents, ATurnStartingBetweenStatesIsNoPoseCorrection) {
+  dashboard::ActivityEvents events;
+  v1::RobotState a;
+  a.set_localization_mode(v1::GPS_ALWAYS);
+  a.set_sim_time(1.0);
+  EXPECT_TRUE(events.OnState(a).empty());
+  // Still at the first state; turning at 1 rad/s from 0.05 s later: 0.35 rad by the second,
+  // which measures 1 rad/s. The mid-point prediction says 0.2 rad, 0.15 rad short.
+  v1::RobotState b = a;
+  b.set_sim_time(1.4);
+  b.mutable_estimated_pose()->set_yaw(0.35);
+  b.mutable_measured_velocity()->set_yaw_rate(1.0);
+  EXPECT_TRUE(events.OnState(b).empty());
+  v1::RobotState c = b;
+  c.set_sim_time(1.45);
+  c.mutable_estimated_pose()->set_x(0.3);  // 0.3 m in 0.05 s while standing: a correction
+  c.mutable_estimated_pose()->set_yaw(0.35 + 0.05);
+  const auto jumped = events.OnState(c);
+  ASSERT_EQ(jumped.size(), 1u);
+  EXPECT_EQ(jumped[0].kind(), "pose_correction");
+}
+
 TEST_F(DashboardTest, MapStreamsAsFullGridThenTilesAndANewViewerGetsHistory) {
   WsClient a(app_->http_port());
   {
