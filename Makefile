@@ -46,7 +46,7 @@ build: deps
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 test: build
-	cd $(BUILD_DIR) && ctest --output-on-failure --timeout 1200
+	cd $(BUILD_DIR) && ctest --output-on-failure --timeout 1200 -j $(JOBS)
 
 bench: build
 	$(BUILD_DIR)/tests/bench/youbot_bench
