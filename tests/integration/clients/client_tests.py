@@ -447,7 +447,13 @@ class NodeExampleTest(ServerTest):
         return final
 
     def test_scripted_drive_prints_progress_and_succeeds(self) -> None:
-        result = self.node("--mission", "scripted_drive")
+        # At real time the 6.5 s drive outlasts the example's connect and watch start; at
+        # speed 0 it could end before the watch opened (seen: QUEUED, then SUCCEEDED only).
+        self.ctl("speed", "1")
+        try:
+            result = self.node("--mission", "scripted_drive")
+        finally:
+            self.ctl("speed", "0")
         final = self.check_run(result, "SCRIPTED_DRIVE")
         self.assertEqual(final.group(2), "SUCCEEDED", describe(result))
         self.assertEqual(result.returncode, 0, describe(result))
