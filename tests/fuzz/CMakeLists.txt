@@ -61,7 +61,7 @@ foreach(_entry IN LISTS _fuzz_targets)
       -DFUZZER=${_fuzz_bin}/${_name}_fuzzer
       -DCORPUS=${CMAKE_CURRENT_SOURCE_DIR}/corpus/${_name}
       -DDICT=${CMAKE_CURRENT_SOURCE_DIR}/dict/${_name}.dict
-      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work/${_name}
+      -DWORK=${CMAKE_CURRENT_BINARY_DIR}/runs/${_name}
       -DRUNS=20000 -DMAX_TIME=20 -DMAX_LEN=${_max_len}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.cmake)
   set_tests_properties(fuzz_${_name}_smoke PROPERTIES TIMEOUT 120 LABELS fuzz)
