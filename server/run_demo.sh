@@ -108,9 +108,6 @@ elif [[ "$demo" != "0" ]]; then
   if "$python" "$repo/clients/python/scenarios/transfer_default_house.py" --target "$grpc_addr" \
       --timeout "${DEMO_TIMEOUT:-3600}" --report "$report"; then
     echo "run_demo: the demo mission passed"
-  elif [[ -s "$report" ]] && "$python" -c 'import json, sys; sys.exit(0 if json.load(open(sys.argv[1])).get("info", {}).get("transfer_available") is False else 1)' "$report"; then
-    echo "run_demo: explored and identified the tables; transfer is not available in this server yet" \
-         "(the transfer behaviour is not built in)" >&2
   else
     echo "run_demo: the demo mission did not pass; the server keeps running" >&2
   fi

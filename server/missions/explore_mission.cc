@@ -23,28 +23,15 @@ TaskOutcome ExploreTask::Tick(MissionContext& ctx, v1::Mission& mission,
   progress->set_frontier_count(static_cast<uint32_t>(std::max(0, st.frontier_count)));
   progress->set_elapsed(ctx.sim_time - started_);
   if (!st.phase.empty()) mission.set_phase(st.phase);
-  switch (st.state) {
-    case autonomy::BehaviorState::kIdle:
-    case autonomy::BehaviorState::kRunning:
-      return TaskOutcome::kRunning;
-    case autonomy::BehaviorState::kSucceeded: {
-      auto* result = mission.mutable_explore();
-      result->set_map_version(ctx.autonomy.map_version());
-      result->set_explored_area(st.known_free_area);
-      result->set_path_length(st.distance_travelled);
-      result->set_duration(ctx.sim_time - started_);
-      command.base = {};
-      return TaskOutcome::kSucceeded;
-    }
-    case autonomy::BehaviorState::kFailed:
-      mission.set_error(st.error.empty() ? "exploration failed" : st.error);
-      command.base = {};
-      return TaskOutcome::kFailed;
-    case autonomy::BehaviorState::kCanceled:
-      command.base = {};
-      return TaskOutcome::kCanceled;
+  const TaskOutcome outcome = OutcomeOf(st, "exploration failed", mission, command);
+  if (outcome == TaskOutcome::kSucceeded) {
+    auto* result = mission.mutable_explore();
+    result->set_map_version(ctx.autonomy.map_version());
+    result->set_explored_area(st.known_free_area);
+    result->set_path_length(st.distance_travelled);
+    result->set_duration(ctx.sim_time - started_);
   }
-  return TaskOutcome::kRunning;
+  return outcome;
 }
 
 void ExploreTask::Stop(autonomy::Autonomy& autonomy) {

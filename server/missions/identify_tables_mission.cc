@@ -86,25 +86,12 @@ TaskOutcome IdentifyTablesTask::Tick(MissionContext& ctx, v1::Mission& mission, 
     progress->set_item(static_cast<uint32_t>(std::max(0, st.frontier_count)));
     if (!st.phase.empty()) mission.set_phase(st.phase);
   }
-  switch (st.state) {
-    case autonomy::BehaviorState::kIdle:
-    case autonomy::BehaviorState::kRunning:
-      return TaskOutcome::kRunning;
-    case autonomy::BehaviorState::kSucceeded: {
-      auto* result = mission.mutable_identify_tables();
-      for (const auto& t : ctx.autonomy.tables()) ToProto(t, result->add_tables());
-      command.base = {};
-      return TaskOutcome::kSucceeded;
-    }
-    case autonomy::BehaviorState::kFailed:
-      mission.set_error(st.error.empty() ? "table identification failed" : st.error);
-      command.base = {};
-      return TaskOutcome::kFailed;
-    case autonomy::BehaviorState::kCanceled:
-      command.base = {};
-      return TaskOutcome::kCanceled;
+  const TaskOutcome outcome = OutcomeOf(st, "table identification failed", mission, command);
+  if (outcome == TaskOutcome::kSucceeded) {
+    auto* result = mission.mutable_identify_tables();
+    for (const auto& t : ctx.autonomy.tables()) ToProto(t, result->add_tables());
   }
-  return TaskOutcome::kRunning;
+  return outcome;
 }
 
 void IdentifyTablesTask::Stop(autonomy::Autonomy& autonomy) {

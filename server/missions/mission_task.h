@@ -22,6 +22,24 @@ struct MissionContext {
 
 enum class TaskOutcome { kRunning, kSucceeded, kFailed, kCanceled };
 
+// The outcome of a behaviour's status: running while idle or running; at a terminal state
+// the base command is zeroed, and on failure `mission.error` is the behaviour's error (or
+// `default_error` when it gave none). The caller fills the result on kSucceeded.
+inline TaskOutcome OutcomeOf(const autonomy::BehaviorStatus& status, const char* default_error,
+                             v1::Mission& mission, autonomy::CommandFrame& command) {
+  switch (status.state) {
+    case autonomy::BehaviorState::kIdle:
+    case autonomy::BehaviorState::kRunning: return TaskOutcome::kRunning;
+    case autonomy::BehaviorState::kSucceeded: command.base = {}; return TaskOutcome::kSucceeded;
+    case autonomy::BehaviorState::kFailed:
+      mission.set_error(status.error.empty() ? default_error : status.error);
+      command.base = {};
+      return TaskOutcome::kFailed;
+    case autonomy::BehaviorState::kCanceled: command.base = {}; return TaskOutcome::kCanceled;
+  }
+  return TaskOutcome::kRunning;
+}
+
 class MissionTask {
  public:
   virtual ~MissionTask() = default;

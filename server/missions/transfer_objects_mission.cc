@@ -240,23 +240,9 @@ TaskOutcome TransferObjectsTask::Tick(MissionContext& ctx, v1::Mission& mission,
     f = static_cast<double>(progress->item() - 1) / progress->item_count();
   progress->set_fraction(Fraction(f));
   if (!st.phase.empty()) mission.set_phase(st.phase);
-  switch (st.state) {
-    case autonomy::BehaviorState::kIdle:
-    case autonomy::BehaviorState::kRunning:
-      return TaskOutcome::kRunning;
-    case autonomy::BehaviorState::kSucceeded:
-      if (!mission.has_transfer_objects()) mission.mutable_transfer_objects();
-      command.base = {};
-      return TaskOutcome::kSucceeded;
-    case autonomy::BehaviorState::kFailed:
-      mission.set_error(st.error.empty() ? "the transfer failed without a reason" : st.error);
-      command.base = {};
-      return TaskOutcome::kFailed;
-    case autonomy::BehaviorState::kCanceled:
-      command.base = {};
-      return TaskOutcome::kCanceled;
-  }
-  return TaskOutcome::kRunning;
+  const TaskOutcome outcome = OutcomeOf(st, "the transfer failed without a reason", mission, command);
+  if (outcome == TaskOutcome::kSucceeded && !mission.has_transfer_objects()) mission.mutable_transfer_objects();
+  return outcome;
 }
 
 void TransferObjectsTask::Stop(autonomy::Autonomy& autonomy) {

@@ -223,8 +223,7 @@ bool RunTransfer(const BenchOptions& options) {
   table.Add("placed spacing between objects min", 1e3 * min_of(spacing), "mm");
   table.Print();
   if (!any_transfer)
-    std::printf("(no grasp was attempted: the transfer behaviour is not built into this server yet, or "
-                "an earlier stage failed; see the lines on stderr)\n");
+    std::printf("(no grasp was attempted: an earlier stage failed; see the lines on stderr)\n");
   return floor == 0 && !explore.empty();
 }
 

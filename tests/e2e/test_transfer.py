@@ -9,10 +9,6 @@ full_chain; bad fields are INVALID_ARGUMENT naming the field; a repeated request
 returns the same mission; a second mission meanwhile is ABORTED; the chain's phases show
 each stage; the identified tables reach ListTables and the map snapshots; and the
 scenario script clients/python/scenarios/transfer_default_house.py agrees.
-
-While the server has no transfer behaviour built in, the transfer stage fails with the
-placeholder's reason ("... not built into this server yet"): the chain up to it is
-asserted, and the transfer's scoring is skipped with that reason (reported as SKIP).
 """
 
 from __future__ import annotations
@@ -32,7 +28,6 @@ from youbot_client import Client, YoubotError, common_pb2, mission_pb2
 
 MAX_TILT = math.radians(10.0)
 WATCH_TIMEOUT = 1500.0   # s of wall time for the whole chain
-NOT_BUILT = "not built"
 SCRIPT = os.path.join(CLIENT_DIR, "scenarios", "transfer_default_house.py")
 
 
@@ -113,9 +108,6 @@ class TransferE2E(unittest.TestCase):
         self.figures.append(f"transfer e2e: {mission_pb2.MissionState.Name(final.state)} after {sim_s:.1f} s of "
                             f"sim time ({wall:.0f} s wall), phase '{final.phase}', error '{final.error}'")
 
-        if final.state == mission_pb2.FAILED and NOT_BUILT in final.error:
-            self.skipTest(f"the transfer behaviour is not built into this server yet: {final.error} "
-                          f"(explore and identify passed in {sim_s:.0f} s of sim time)")
         stage = [u.progress.elapsed for u in updates if u.state == mission_pb2.RUNNING and u.phase
                  and not u.phase.startswith(("exploring", "identifying", "queued"))]
         transfer_t0 = min(stage) if stage else 0.0

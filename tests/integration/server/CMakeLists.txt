@@ -32,7 +32,7 @@ gtest_discover_tests(youbot_identify_tables_integration_test
   DISCOVERY_TIMEOUT 60)
 
 # TransferObjects on the default house (explore, identify, transfer from the easy table,
-# score against ground truth); skipped with the reason while the behaviour is not built.
+# score against ground truth).
 add_executable(youbot_transfer_objects_integration_test test_server.cc transfer_objects_test.cc)
 target_link_libraries(youbot_transfer_objects_integration_test PRIVATE
   youbot_server_app youbot_sim GTest::gtest GTest::gtest_main)

@@ -5,8 +5,7 @@
 // lists each object of the easy table, its "moved" count equals the objects standing on
 // the target (tilt < 10 deg), each object not moved has a reason, none is on the floor.
 // Then a transfer from the hard table cancelled mid-grasp goes CANCELING while the arm is
-// made safe, then CANCELED. While the transfer behaviour is not built into the server, the
-// transfer ends FAILED with the placeholder's reason and the rest is skipped, saying so.
+// made safe, then CANCELED.
 #include <cmath>
 #include <cstdio>
 
@@ -104,8 +103,6 @@ TEST_F(ServerTest, TransferObjectsFromTheEasyTableOnTheDefaultHouse) {
               v1::MissionState_Name(done.state()).c_str(), done.finished_sim_time() - done.created_sim_time(),
               done.phase().c_str(), done.error().c_str(), done.transfer_objects().moved(),
               done.transfer_objects().failed());
-  if (done.state() == v1::FAILED && done.error().find("not built") != std::string::npos)
-    GTEST_SKIP() << "the transfer behaviour is not built into this server yet: " << done.error();
   // The wiring: the result lists every object of the easy table, agrees with ground truth
   // and gives a reason for each one not moved; none falls. (Whether all were moved is the
   // e2e test's bar, tests/e2e/test_transfer.py.)
