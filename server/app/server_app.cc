@@ -30,6 +30,7 @@ bool ServerApp::Start(std::string* error) {
   sim_options.scenario = std::move(scenario);
   sim_options.speed = config_.speed;
   sim_options.deadman_timeout = config_.deadman_timeout;
+  sim_options.map_period = config_.map_period;
   runner_ = std::make_unique<SimRunner>(hub_, missions_, std::move(sim_options));
   if (grpc::Status st = runner_->Start(); !st.ok()) {
     *error = "cannot build the world: " + st.error_message();

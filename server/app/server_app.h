@@ -34,6 +34,7 @@ struct ServerConfig {
   std::string default_scenario_path;         // ResetRequest.default_house
   std::vector<std::string> scenario_roots;
   double deadman_timeout = 0.5;              // s of wall time
+  double map_period = 0.25;                  // s of wall time between map snapshots
   int max_streams = 64;                      // open gRPC streams/waits at once
 };
 

@@ -121,6 +121,7 @@ std::optional<autonomy::CommandFrame> MissionRunner::Tick(MissionContext& ctx) {
       r->task->Stop(ctx.autonomy);
     }
     m.set_phase("canceled");
+    if (ctx.before_finish) ctx.before_finish();
     FinishLocked(*r, v1::CANCELED, ctx.sim_time);
     command.base = {};
     return command;
@@ -128,6 +129,7 @@ std::optional<autonomy::CommandFrame> MissionRunner::Tick(MissionContext& ctx) {
   autonomy::CommandFrame command;
   const std::string phase_before = m.phase();
   const TaskOutcome outcome = r->task->Tick(ctx, m, command);
+  if (outcome != TaskOutcome::kRunning && ctx.before_finish) ctx.before_finish();
   switch (outcome) {
     case TaskOutcome::kRunning: {
       const auto now = Clock::now();

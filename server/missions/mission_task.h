@@ -5,6 +5,7 @@
 #ifndef YOUBOT_SERVER_MISSIONS_MISSION_TASK_H_
 #define YOUBOT_SERVER_MISSIONS_MISSION_TASK_H_
 
+#include <functional>
 #include <string>
 
 #include "server/autonomy/autonomy.h"
@@ -18,6 +19,10 @@ struct MissionContext {
   autonomy::Autonomy& autonomy;
   const autonomy::SensorFrame& sensors;
   double sim_time = 0.0;  // s
+  // Runs once, in the tick a mission ends, before its end is visible to any reader, so
+  // what the mission produced (a map snapshot with the tables) is published first. It runs
+  // under the mission runner's lock and must not call the runner.
+  std::function<void()> before_finish;
 };
 
 enum class TaskOutcome { kRunning, kSucceeded, kFailed, kCanceled };

@@ -173,7 +173,7 @@ void SimRunner::ControlTick() {
   if (sensors.scan) last_scan_ = *sensors.scan;
   const auto t0 = WallClock::now();
   autonomy_->Observe(sensors);
-  MissionContext ctx{*autonomy_, sensors, world_->time()};
+  MissionContext ctx{*autonomy_, sensors, world_->time(), [this] { PublishMap(); }};
   std::optional<autonomy::CommandFrame> mission_cmd = missions_.Tick(ctx);
   const auto t1 = WallClock::now();
   last_tick_ms_ = Ms(t1 - t0).count();
@@ -205,7 +205,7 @@ void SimRunner::ControlTick() {
   have_sensors_ = true;
   PublishState(&last_sensors_);
   PublishStatus();
-  PublishMap(false);
+  PublishMap();
 }
 
 void SimRunner::ApplyCommand(const autonomy::CommandFrame& command) {
@@ -631,23 +631,25 @@ void SimRunner::PublishPoses() {
   hub_.poses.Publish(std::move(poses));
 }
 
-void SimRunner::PublishMap(bool force) {
+void SimRunner::PublishMap() {
   if (!autonomy_) return;
   if (autonomy_->map_version() == 0) return;
-  const auto now = WallClock::now();
-  if (!force && published_map_version_ != 0 &&
-      Seconds(now - last_map_pub_) < options_.map_period)
-    return;
   // The last identification's tables ride along; a change of them is a new map version
-  // (the grid's version plus the number of table changes, so it only grows).
+  // (the grid's version plus the number of table changes, so it only grows), published at
+  // once rather than at the next map period.
   google::protobuf::RepeatedPtrField<v1::TableObservation> tables;
   for (const auto& t : autonomy_->tables()) ToProto(t, tables.Add());
   std::string fingerprint;
   for (const auto& t : tables) fingerprint += t.SerializeAsString();
-  if (fingerprint != published_tables_) {
+  const bool tables_changed = fingerprint != published_tables_;
+  if (tables_changed) {
     published_tables_ = std::move(fingerprint);
     ++tables_epoch_;
   }
+  const auto now = WallClock::now();
+  if (!tables_changed && published_map_version_ != 0 &&
+      Seconds(now - last_map_pub_) < options_.map_period)
+    return;
   const uint64_t version = autonomy_->map_version() + tables_epoch_;
   if (version == published_map_version_) return;
   last_map_pub_ = now;

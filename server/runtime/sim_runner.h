@@ -144,7 +144,7 @@ class SimRunner {
   void PublishState(const autonomy::SensorFrame* sensors);
   void PublishStatus();
   void PublishPoses();
-  void PublishMap(bool force);
+  void PublishMap();
   void Event(const std::string& kind, const std::string& text);
   v1::SimulationStatus BuildStatus();
 

@@ -30,7 +30,15 @@ TEST_F(ServerTest, IdentifyTablesNeedsAnExploredMap) {
   EXPECT_EQ(tables.tables_size(), 0);
 }
 
-TEST_F(ServerTest, IdentifyTablesOnTheDefaultHouseMatchesGroundTruth) {
+// Map snapshots far apart: the identified tables must reach the snapshot when they change,
+// before the mission's end is visible, not at the next period (a snapshot taken right
+// after the mission once had none).
+class IdentifyTablesServerTest : public ServerTest {
+ protected:
+  void Configure(server::ServerConfig& config) override { config.map_period = 1e3; }
+};
+
+TEST_F(IdentifyTablesServerTest, IdentifyTablesOnTheDefaultHouseMatchesGroundTruth) {
   v1::ExploreRequest explore;
   v1::Mission m;
   auto c1 = Ctx();

@@ -365,11 +365,45 @@ class WindDownTask : public server::MissionTask {
   bool stopped_ = false;
 };
 
+// Succeeds at its third tick.
+class ThreeTickTask : public server::MissionTask {
+ public:
+  void Start(server::MissionContext&, v1::Mission&) override {}
+  server::TaskOutcome Tick(server::MissionContext&, v1::Mission&, autonomy::CommandFrame&) override {
+    return ++ticks_ == 3 ? server::TaskOutcome::kSucceeded : server::TaskOutcome::kRunning;
+  }
+  void Stop(autonomy::Autonomy&) override {}
+
+ private:
+  int ticks_ = 0;
+};
+
+TEST(MissionRunnerFinish, BeforeFinishRunsOnceInTheTickTheMissionEndsWhileItIsStillRunning) {
+  server::MissionRunner runner;
+  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  autonomy::SensorFrame sensors;
+  v1::Mission m;
+  ASSERT_TRUE(runner.Create(v1::EXPLORE, "", std::make_unique<ThreeTickTask>(), 0.0, &m).ok());
+  int calls = 0;
+  server::MissionContext ctx{a, sensors, 0.0, [&] { ++calls; }};
+  for (int i = 0; i < 2; ++i) {
+    runner.Tick(ctx);
+    EXPECT_EQ(calls, 0) << i;
+  }
+  runner.Tick(ctx);
+  EXPECT_EQ(calls, 1);
+  v1::Mission done;
+  ASSERT_TRUE(runner.Get(m.id(), &done).ok());
+  EXPECT_EQ(done.state(), v1::SUCCEEDED);
+  runner.Tick(ctx);
+  EXPECT_EQ(calls, 1);
+}
+
 TEST(MissionRunnerCancel, ATaskThatStowsStaysCancelingWithTheBaseAtRest) {
   server::MissionRunner runner;
   autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
   autonomy::SensorFrame sensors;
-  server::MissionContext ctx{a, sensors, 0.0};
+  server::MissionContext ctx{a, sensors, 0.0, {}};
   v1::Mission m;
   ASSERT_TRUE(runner.Create(v1::TRANSFER_OBJECTS, "", std::make_unique<WindDownTask>(3), 0.0, &m).ok());
   auto cmd = runner.Tick(ctx);
