@@ -4,11 +4,9 @@
 // pick, stow (held 3 s), place. ArmSequence streams arm targets and gripper commands through SimRobotIO and reads the
 // measured joints and finger gap, tick by tick. Each object is set down standing at a free
 // spot of the same table; the truth must show it there, standing, and nothing on the floor.
-#include <mujoco/mujoco.h>
-
 #include <cmath>
 #include <cstdio>
-#include <string>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,86 +14,20 @@
 
 #include "server/autonomy/manipulation/arm_sequence.h"
 #include "server/autonomy/manipulation/grasp_planner.h"
-#include "sim/scenario/scenario.h"
-#include "sim/sim_robot_io.h"
-#include "sim/world/world.h"
+#include "tests/integration/physics/nudge_test_fixture.h"
 
 namespace youbot::autonomy::manipulation {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-class ArmSequencePhysicsTest : public ::testing::Test {
+class ArmSequencePhysicsTest : public TableFixture {
  protected:
-  void SetUp() override {
-    const sim::ScenarioResult r = sim::LoadScenarioFile(sim::DefaultScenarioPath());
-    ASSERT_TRUE(r.scenario) << r.error;
-    scenario_ = *r.scenario;
-    std::string error;
-    world_ = sim::World::Create(scenario_, &error);
-    ASSERT_TRUE(world_) << error;
-    io_ = std::make_unique<sim::SimRobotIO>(*world_);
-    for (const sim::Table& t : scenario_.tables) {
-      if (t.kind == sim::TableKind::kEasy) {
-        table_ = {t.center, t.radius, t.height};
-        table_name_ = t.name;
-      }
-    }
-    ASSERT_FALSE(table_name_.empty());
-  }
-
-  // Moves the base to `pose` (world frame) at rest, as a test fixture may.
-  void Teleport(const Eigen::Vector3d& pose) {
-    const mjModel* m = world_->model();
-    mjData* d = world_->mutable_data();
-    const char* joints[3] = {"base_x", "base_y", "base_yaw"};
-    for (int i = 0; i < 3; ++i) {
-      const int j = mj_name2id(m, mjOBJ_JOINT, joints[i]);
-      ASSERT_GE(j, 0);
-      d->qpos[m->jnt_qposadr[j]] = pose[i];
-      d->qvel[m->jnt_dofadr[j]] = 0.0;
-    }
-    mj_forward(m, d);
-  }
-
-  // Runs ticks until the sequence ends (bounded).
-  SequenceState Run(ArmSequence* seq, double max_seconds) {
-    const int ticks = static_cast<int>(max_seconds / sim::World::kControlPeriod);
-    for (int i = 0; i < ticks && seq->state() == SequenceState::kRunning; ++i) {
-      const SensorFrame& s = io_->Tick();
-      CommandFrame c;
-      seq->Tick(s, &c);
-      io_->Command(c);
-      io_->StepControlPeriod();
-    }
-    return seq->state();
-  }
-
-  perception::ObjectEstimate Estimate(const sim::ObjectTruth& o) const {
-    perception::ObjectEstimate e;
-    e.center = o.position;
-    e.height = e.length = o.size.z();
-    e.shape = o.shape == sim::ObjectShape::kCylinder ? perception::ObjectShape::kCylinder : perception::ObjectShape::kBox;
-    const Eigen::Matrix3d r = o.orientation.toRotationMatrix();
-    e.yaw = std::remainder(std::atan2(r(1, 0), r(0, 0)), kPi / 2);
-    return e;
-  }
-
-  sim::Scenario scenario_;
-  std::unique_ptr<sim::World> world_;
-  std::unique_ptr<sim::SimRobotIO> io_;
-  TableEstimate table_;
-  std::string table_name_;
+  void SetUp() override { LoadDefaultHouse(sim::TableKind::kEasy); }
 };
 
 TEST_F(ArmSequencePhysicsTest, PicksAndPlacesEasyTableObjectsThroughRobotIo) {
   const ArmKinematics k;
   const ArmMotionPlanner planner(k);
-  // Let the objects settle.
-  for (int i = 0; i < 20; ++i) {
-    io_->Tick();
-    io_->StepControlPeriod();
-  }
+  Settle(20);  // let the objects settle
   const sim::GroundTruth start = world_->Truth();
   std::vector<Eigen::Vector2d> occupied;
   std::vector<int> candidates;
@@ -108,21 +40,18 @@ TEST_F(ArmSequencePhysicsTest, PicksAndPlacesEasyTableObjectsThroughRobotIo) {
   int moved = 0, unreachable = 0;
   for (int index : candidates) {
     const sim::ObjectTruth before = world_->Truth().objects[index];
-    const perception::ObjectEstimate estimate = Estimate(before);
+    const perception::ObjectEstimate estimate = Estimate(before, table_.height);
     const Eigen::Vector3d base = DockPose(table_, DockBearing(table_, estimate));
     Teleport(base);
     const JointVector home = io_->Tick().arm.joints;
     const GraspPlan g = PlanGrasp(estimate, base, table_, planner, home);
     if (!g.ok) {
       std::printf("%s at %.2f m from the table centre: %s\n", before.name.c_str(),
-                  (before.position.head<2>() - table_.center).norm(), g.reason.c_str());
+                  FromCentre(before.position), g.reason.c_str());
       ++unreachable;
       continue;
     }
-    ArmWorld arm_world;
-    arm_world.robot = RobotBody();
-    arm_world.tables.push_back({MapToBase(base, {table_.center.x(), table_.center.y(), 0}).head<2>(), table_.radius,
-                                table_.height});
+    const ArmWorld arm_world = WorldAt(base);
     const MotionResult to_pre = planner.JointMove(home, g.q_pre, arm_world);
     ASSERT_TRUE(to_pre.ok) << to_pre.error;
     ArmSequence pick(PickSteps(g, to_pre.trajectory));
@@ -172,10 +101,7 @@ TEST_F(ArmSequencePhysicsTest, PicksAndPlacesEasyTableObjectsThroughRobotIo) {
     ASSERT_TRUE(away.ok) << away.error;
     ArmSequence put(PlaceSteps(*place, to_above.trajectory, away.trajectory));
     ASSERT_EQ(Run(&put, 60.0), SequenceState::kDone) << before.name << ": " << put.error();
-    for (int i = 0; i < 10; ++i) {
-      io_->Tick();
-      io_->StepControlPeriod();
-    }
+    Settle(10);
     const sim::ObjectTruth after = world_->Truth().objects[index];
     const double error = (after.position.head<2>() - spot).norm();
     std::printf("%s: %s grasp at pitch %.0f deg, lifted %.1f mm, placed %.1f mm from the spot, tilt %.2f deg\n",
