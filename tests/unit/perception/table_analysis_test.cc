@@ -49,14 +49,6 @@ Scene At(std::vector<SceneObject> objects, Eigen::Vector2d c = {2.0, 1.0}) {
   return s;
 }
 
-const ObjectEstimate* Nearest(const TableAnalysis& a, const Eigen::Vector2d& p) {
-  const ObjectEstimate* best = nullptr;
-  for (const auto& e : a.objects) {
-    if (!best || (e.center.head<2>() - p).norm() < (best->center.head<2>() - p).norm()) best = &e;
-  }
-  return best;
-}
-
 TEST(TableAnalysis, HandPickedScenesFromTwoSides) {
   const SceneObject support = Standing(false, 2.0, 1.0, 0.11, 0.0);
   struct Named {
