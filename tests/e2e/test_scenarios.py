@@ -87,6 +87,14 @@ class ScenarioScriptsE2E(unittest.TestCase):
         self.assertFalse(report["passed"])
         self.assertIn("UNAVAILABLE", report["runs"][0]["error"] + out)
 
+    def test_transfer_seeds_against_an_unreachable_server_exits_2(self):
+        code, out, report = run_script("transfer_seeds.py", "127.0.0.1:1", "--seeds", "2,4", "--wait", "1",
+                                       timeout=60)
+        self.assertEqual(code, 2, out)
+        self.assertFalse(report["passed"])
+        self.assertEqual(report["info"]["seeds"], [2, 4])
+        self.assertIn("UNAVAILABLE", report["runs"][0]["error"] + out)
+
     def test_explore_default_house(self):
         code, out, report = run_script("explore_default_house.py", self.server.target)
         self.assert_consistent(code, out, report, "explore_default_house")

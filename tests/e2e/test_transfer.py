@@ -144,12 +144,6 @@ class TransferE2E(unittest.TestCase):
                 report = json.load(f)
         self.assertIn("transfer_default_house against", proc.stdout)
         checks = {c["name"]: c for r in report["runs"] for c in r["checks"]}
-        if report["info"].get("transfer_available") is False:
-            self.assertEqual(proc.returncode, 1, proc.stdout)
-            self.assertFalse(checks["transfer behaviour available"]["passed"])
-            self.assertFalse(report["passed"])
-            self.skipTest("the transfer behaviour is not built into this server yet; the script says so "
-                          "(exit 1, check 'transfer behaviour available' FAIL)")
         self.assertEqual(proc.returncode, 0, proc.stdout + proc.stderr)
         self.assertTrue(report["passed"])
         self.assertTrue(checks["mission succeeded"]["passed"])

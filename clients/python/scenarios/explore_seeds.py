@@ -19,34 +19,13 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from youbot_client import YoubotError  # noqa: E402
 from youbot_client import scenario as sc  # noqa: E402
 
 
 def main() -> int:
     ap = sc.scenario_parser(__doc__)
     sc.add_explore_args(ap, time_budget=420.0)  # generated houses vary in size
-    ap.add_argument("--seeds", default="1,2,3", help="seeds: '1,2,3' or '10-14' (default %(default)s)")
-    args = ap.parse_args()
-    try:
-        seeds = sc.parse_seeds(args.seeds)
-    except ValueError as e:
-        ap.error(str(e))
-    report = sc.Report("explore_seeds", args.target)
-    report.info["seeds"] = seeds
-
-    def body():
-        with sc.connect(args) as yb:
-            for seed in seeds:
-                run = report.run(f"seed {seed}" + (f" ({args.mode})" if args.mode else ""))
-                try:
-                    status = yb.reset(seed=seed, mode=args.mode, cancel_mission=True)
-                    run.metrics["scenario_name"] = status.scenario_name
-                    sc.score_explore(yb, run, args)
-                except YoubotError as e:
-                    run.fail(sc.error_text(e))  # record it and go on with the next seed
-
-    return sc.run_scenario(report, args, body)
+    return sc.run_seeds(ap, "explore_seeds", sc.score_explore)
 
 
 if __name__ == "__main__":

@@ -11,8 +11,7 @@ scores the outcome through GetGroundTruth: the mission succeeded, --min-moved of
 source table's objects stand on the empty table (tilt < --max-tilt deg), none lies on the
 floor, the source table is empty and the mission's result agrees with ground truth.
 Prints a pass/fail table; --report writes JSON (metrics: sim time per object, first-try
-grasps, mission time; transfer_available is false when the server has no transfer
-behaviour built in). Exit code 0 only if every check passed (1 a check failed, 2 the
+grasps, mission time). Exit code 0 only if every check passed (1 a check failed, 2 the
 scenario could not run, 130 Ctrl-C).
 """
 
@@ -38,7 +37,6 @@ def main() -> int:
             status = yb.reset(mode=args.mode, cancel_mission=True)
             report.info["scenario_name"] = status.scenario_name
             sc.score_transfer(yb, run, args)
-            report.info["transfer_available"] = run.metrics.get("transfer_available", False)
 
     return sc.run_scenario(report, args, body)
 

@@ -202,6 +202,34 @@ def error_text(e: YoubotError) -> str:
     return f"{e.code.name}: {e.message}" + (f" [{e.method}]" if e.method else "")
 
 
+def run_seeds(ap: argparse.ArgumentParser, name: str, score, describe=lambda args: "") -> int:
+    """A scenario over generated houses: adds --seeds to ap, parses the arguments, and for
+    every seed resets the server to that house (in --mode) and calls score(yb, run, args).
+    describe(args) adds to each run's name. A failed RPC fails that seed's run and the next
+    seed goes on. Returns the exit code."""
+    ap.add_argument("--seeds", default="1,2,3", help="seeds: '1,2,3' or '10-14' (default %(default)s)")
+    args = ap.parse_args()
+    try:
+        seeds = parse_seeds(args.seeds)
+    except ValueError as e:
+        ap.error(str(e))
+    report = Report(name, args.target)
+    report.info["seeds"] = seeds
+
+    def body():
+        with connect(args) as yb:
+            for seed in seeds:
+                run = report.run(f"seed {seed}{describe(args)}" + (f" ({args.mode})" if args.mode else ""))
+                try:
+                    status = yb.reset(seed=seed, mode=args.mode, cancel_mission=True)
+                    run.metrics["scenario_name"] = status.scenario_name
+                    score(yb, run, args)
+                except YoubotError as e:
+                    run.fail(error_text(e))
+
+    return run_scenario(report, args, body)
+
+
 def parse_seeds(text: str) -> list[int]:
     """'3', '1,2,5' or '10-14' (inclusive) -> seeds."""
     seeds: list[int] = []
@@ -273,8 +301,6 @@ def score_explore(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
     return m
 
 
-# The placeholder's words when a server has no transfer behaviour built in.
-TRANSFER_NOT_BUILT = "not built"
 MAX_TILT_DEG = 10.0
 
 
@@ -293,11 +319,6 @@ def add_transfer_args(ap: argparse.ArgumentParser) -> None:
 
 def _table_names(truth, kind: int) -> list[str]:
     return [t.name for t in truth.tables if t.kind == kind]
-
-
-def transfer_available(m: "mission_pb2.Mission") -> bool:
-    """False when the mission failed because the server has no transfer behaviour yet."""
-    return not (m.state == mission_pb2.FAILED and TRANSFER_NOT_BUILT in m.error)
 
 
 def score_transfer(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
@@ -332,11 +353,6 @@ def score_transfer(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
     wall = time.monotonic() - t_wall
     after = yb.ground_truth()
     s = run.mission(m)
-    available = transfer_available(m)
-    run.metrics["transfer_available"] = available
-    if not available:
-        run.check("transfer behaviour available", False, m.error, "built into the server")
-        return m
     if not args.steps:
         run.check("full chain explored", any(p.startswith("exploring") for p in phases), "", "phase exploring: ...")
         run.check("full chain identified", any(p.startswith("identifying") for p in phases), "", "phase identifying: ...")
