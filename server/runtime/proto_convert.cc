@@ -171,16 +171,16 @@ void ToProto(const autonomy::MapView& map, const autonomy::PoseEstimate& pose,
   }
 }
 
-void ToProto(const sim::GroundTruth& truth, const sim::Scenario& scenario,
-             const autonomy::PoseEstimate& estimate,
+void ToProto(const sim::GroundTruth& truth, const Eigen::Vector3d& truth_at_estimate,
+             const sim::Scenario& scenario, const autonomy::PoseEstimate& estimate,
              const std::optional<Eigen::Vector3d>& map_in_world, v1::GroundTruth* out) {
   out->set_sim_time(truth.time);
-  SetPose(out->mutable_robot_pose(), truth.robot_pose);
+  SetPose(out->mutable_robot_pose(), truth_at_estimate);
   SetPose(out->mutable_estimated_pose(), estimate.pose);
   const Eigen::Vector3d origin = map_in_world.value_or(scenario.robot_start);
   const Eigen::Vector3d est_world = ComposePose(origin, estimate.pose);
-  out->set_position_error((est_world.head<2>() - truth.robot_pose.head<2>()).norm());
-  out->set_heading_error(std::abs(WrapAngle(est_world.z() - truth.robot_pose.z())));
+  out->set_position_error((est_world.head<2>() - truth_at_estimate.head<2>()).norm());
+  out->set_heading_error(std::abs(WrapAngle(est_world.z() - truth_at_estimate.z())));
   SetPose(out->mutable_map_origin_in_world(), origin);
   for (const auto& t : scenario.tables) {
     auto* pt = out->add_tables();

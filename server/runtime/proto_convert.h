@@ -38,8 +38,11 @@ void ToProto(const autonomy::MapView& map, const autonomy::PoseEstimate& pose,
              v1::MapSnapshot* out);
 // Ground truth. The estimate is carried into the world by the map frame's pose there
 // (`map_in_world`, the autonomy's own when it knows it; else the scenario's start pose,
-// where the map frame starts) before it is compared with the truth.
-void ToProto(const sim::GroundTruth& truth, const sim::Scenario& scenario,
+// where the map frame starts) before it is compared with `truth_at_estimate`, the true
+// base pose at the instant the estimate was made (the sensors it was built from); that
+// pose is also the reported robot_pose. The rest (time, objects, contacts) is `truth`'s.
+void ToProto(const sim::GroundTruth& truth, const Eigen::Vector3d& truth_at_estimate,
+             const sim::Scenario& scenario,
              const autonomy::PoseEstimate& estimate,
              const std::optional<Eigen::Vector3d>& map_in_world, v1::GroundTruth* out);
 

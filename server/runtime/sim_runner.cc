@@ -170,6 +170,7 @@ void SimRunner::Loop() {
 
 void SimRunner::ControlTick() {
   autonomy::SensorFrame sensors = world_->ReadSensors();
+  estimate_truth_ = world_->Truth().robot_pose;
   if (sensors.scan) last_scan_ = *sensors.scan;
   const auto t0 = WallClock::now();
   autonomy_->Observe(sensors);
@@ -380,6 +381,7 @@ grpc::Status SimRunner::DoReset(ResetSpec spec) {
   casing_pan_target_ = 0.0;
   last_scan_.reset();
   have_sensors_ = false;
+  estimate_truth_ = world_->Truth().robot_pose;
   divergence_handled_ = false;
   tick_ms_ring_.clear();
   tick_ms_next_ = 0;
@@ -455,7 +457,7 @@ grpc::Status SimRunner::GroundTruth(v1::GroundTruth* out) {
       [this, truth] {
         if (!world_) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "no world yet");
         const std::optional<Eigen::Vector3d> map_in_world = autonomy_->map_in_world();
-        ToProto(world_->Truth(), scenario_, autonomy_->pose(), map_in_world, truth.get());
+        ToProto(world_->Truth(), estimate_truth_, scenario_, autonomy_->pose(), map_in_world, truth.get());
         if (!occupancy_truth_) occupancy_truth_ = sim::ComputeOccupancyTruth(scenario_);
         const uint64_t version = autonomy_->map_version();
         sim::CoverageScore score;

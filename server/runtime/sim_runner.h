@@ -96,6 +96,9 @@ class SimRunner {
   grpc::Status Resume(v1::SimulationStatus* out);
   // Ground truth, with the autonomy's current map scored against the true occupancy
   // raster (coverage of the reachable free area) and the robot's wall/table contacts.
+  // The pose error pairs the estimate with the true base pose of the physics step whose
+  // sensors the last control tick read (the estimate's instant, up to one 50 ms tick ago),
+  // and robot_pose is that pose, so a moving robot adds no lag to the error.
   grpc::Status GroundTruth(v1::GroundTruth* out);
 
   // Missions: queued here so the start is ordered with e-stop and reset.
@@ -182,6 +185,9 @@ class SimRunner {
   double casing_pan_target_ = 0.0;
   std::optional<autonomy::LidarScan> last_scan_;
   autonomy::SensorFrame last_sensors_;
+  // The true base pose (x, y, yaw) when the last control tick read the sensors: the instant
+  // of the autonomy's estimate. For GroundTruth only; it never reaches the autonomy.
+  Eigen::Vector3d estimate_truth_ = Eigen::Vector3d::Zero();
   bool have_sensors_ = false;
   bool divergence_handled_ = false;
   double last_tick_ms_ = 0.0;

@@ -7,7 +7,8 @@ add_executable(youbot_server_integration_tests
   missions_test.cc
   map_test.cc
   dashboard_test.cc
-  flags_test.cc)
+  flags_test.cc
+  ground_truth_test.cc)
 target_link_libraries(youbot_server_integration_tests PRIVATE
   youbot_server_app youbot_sim GTest::gtest GTest::gtest_main ${OpenCV_LIBS})
 target_include_directories(youbot_server_integration_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
