@@ -8,6 +8,7 @@ Every wait here is bounded. Only 127.0.0.1 is used.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import signal
@@ -234,3 +235,87 @@ def try_map(client):
         if e.code == grpc.StatusCode.FAILED_PRECONDITION:
             return None
         raise
+
+
+def fit_rigid_2d(src: list[tuple[float, float]], dst: list[tuple[float, float]]) -> tuple[float, float, float]:
+    """The rigid transform (x, y, yaw) that best maps the points `src` onto the index-aligned
+    `dst` in the least-squares sense (Horn / Umeyama in 2D, no scale): centre both sets, the
+    rotation from the cross-covariance, then the translation between the centroids.
+    Identity for fewer than two pairs."""
+    n = min(len(src), len(dst))
+    if n < 2:
+        return 0.0, 0.0, 0.0
+    msx = sum(p[0] for p in src[:n]) / n
+    msy = sum(p[1] for p in src[:n]) / n
+    mdx = sum(p[0] for p in dst[:n]) / n
+    mdy = sum(p[1] for p in dst[:n]) / n
+    sxx = sxy = 0.0
+    for (ax, ay), (bx, by) in zip(src[:n], dst[:n]):
+        ax, ay, bx, by = ax - msx, ay - msy, bx - mdx, by - mdy
+        sxx += ax * bx + ay * by
+        sxy += ax * by - ay * bx
+    yaw = math.atan2(sxy, sxx)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return mdx - (c * msx - s * msy), mdy - (s * msx + c * msy), yaw
+
+
+def apply_rigid_2d(transform: tuple[float, float, float], x: float, y: float) -> tuple[float, float]:
+    """The point (x, y) through the transform (x, y, yaw)."""
+    tx, ty, yaw = transform
+    c, s = math.cos(yaw), math.sin(yaw)
+    return tx + c * x - s * y, ty + s * x + c * y
+
+
+def wrap_angle(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class TrajectoryScore:
+    """Issue 4's comparison of the live pose estimate with the truth: GetGroundTruth samples
+    along a run (the estimate in its map frame beside the true pose of the same instant),
+    scored after ONE rigid alignment of the estimated positions onto the true ones, fit on
+    all samples. `aligned` holds the per-sample errors after it; `through_frame` the
+    server's own position_error (the estimate carried into the world through the map frame
+    the server reports, no extra alignment), kept as a secondary figure."""
+
+    def __init__(self) -> None:
+        self.estimates: list[tuple[float, float, float]] = []  # map frame (x, y, yaw)
+        self.truths: list[tuple[float, float, float]] = []     # world (x, y, yaw)
+        self.through_frame: list[float] = []                   # m
+        self.last_sim_time = -1.0
+
+    def add(self, truth) -> bool:
+        """Adds one GetGroundTruth answer; False (and nothing added) when its sim time is
+        not newer than the last sample's."""
+        if truth.sim_time <= self.last_sim_time:
+            return False
+        self.last_sim_time = truth.sim_time
+        e, t = truth.estimated_pose, truth.robot_pose
+        self.estimates.append((e.x, e.y, e.yaw))
+        self.truths.append((t.x, t.y, t.yaw))
+        self.through_frame.append(truth.position_error)
+        return True
+
+    def __len__(self) -> int:
+        return len(self.estimates)
+
+    def alignment(self) -> tuple[float, float, float]:
+        """The map frame's pose in the world, fit on the trajectory samples."""
+        return fit_rigid_2d([e[:2] for e in self.estimates], [t[:2] for t in self.truths])
+
+    def aligned(self) -> list[float]:
+        a = self.alignment()
+        out = []
+        for e, t in zip(self.estimates, self.truths):
+            x, y = apply_rigid_2d(a, e[0], e[1])
+            out.append(math.hypot(x - t[0], y - t[1]))
+        return out
+
+    def aligned_heading_error(self, index: int = -1) -> float:
+        """|heading error| of sample `index` after the alignment, rad."""
+        e, t = self.estimates[index], self.truths[index]
+        return abs(wrap_angle(e[2] + self.alignment()[2] - t[2]))
+
+    @staticmethod
+    def rmse(errors: list[float]) -> float:
+        return math.sqrt(sum(e * e for e in errors) / len(errors)) if errors else 0.0

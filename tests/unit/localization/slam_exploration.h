@@ -19,6 +19,7 @@
 #include "server/autonomy/localization/pose_2d.h"
 #include "tests/unit/autonomy/exploration_runner.h"
 #include "tests/unit/autonomy/synthetic_world.h"
+#include "tests/unit/localization/rigid_alignment_2d.h"
 
 namespace youbot::autonomy::testing {
 
@@ -74,26 +75,6 @@ struct SlamExplorationResult {
   double final_sigma = 0.0;                      // reported position sigma at the end
   double max_pose_step = 0.0;                    // largest tick-to-tick change of the estimate beyond the truth's, m
 };
-
-// The rigid transform (x, y, yaw) that best maps `from` onto `to` (least squares).
-inline Eigen::Vector3d AlignRigid(const std::vector<Eigen::Vector2d>& from, const std::vector<Eigen::Vector2d>& to) {
-  Eigen::Vector2d mf = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
-  for (size_t i = 0; i < from.size(); ++i) {
-    mf += from[i];
-    mt += to[i];
-  }
-  mf /= from.size();
-  mt /= to.size();
-  double sxx = 0.0, sxy = 0.0;
-  for (size_t i = 0; i < from.size(); ++i) {
-    const Eigen::Vector2d a = from[i] - mf, b = to[i] - mt;
-    sxx += a.dot(b);
-    sxy += a.x() * b.y() - a.y() * b.x();
-  }
-  const double yaw = std::atan2(sxy, sxx);
-  const Eigen::Vector2d t = mt - Eigen::Rotation2Dd(yaw) * mf;
-  return {t.x(), t.y(), yaw};
-}
 
 inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, LocalizationMode mode,
                                                 const std::string& options_json = "", double time_limit = 400.0,
@@ -174,8 +155,8 @@ inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, Local
     ticks.push_back(i);
   }
   if (est.empty()) return result;
-  const Eigen::Vector3d align = mode == LocalizationMode::kNone ? AlignRigid(est, tru) : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d odo_align = AlignRigid(odo, tru);
+  const Eigen::Vector3d align = mode == LocalizationMode::kNone ? youbot::test::AlignRigid2D(est, tru) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d odo_align = youbot::test::AlignRigid2D(odo, tru);
   double sum = 0.0, odo_sum = 0.0, first = 0.0, second = 0.0;
   int n_first = 0, n_second = 0;
   for (size_t k = 0; k < est.size(); ++k) {
