@@ -94,7 +94,8 @@ ArmMotionPlanner::ArmMotionPlanner(const ArmKinematics& kinematics, const Motion
     : kinematics_(kinematics), options_(options) {}
 
 std::vector<ArmMotionPlanner::Probe> ArmMotionPlanner::Probes(const JointVector& q,
-                                                              const std::optional<HeldObject>& held) const {
+                                                              const std::optional<HeldObject>& held,
+                                                              bool gripper_closed) const {
   const ArmFrames f = kinematics_.Frames(q);
   std::vector<Probe> out;
   const auto chain = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double skip) {
@@ -109,9 +110,10 @@ std::vector<ArmMotionPlanner::Probe> ArmMotionPlanner::Probes(const JointVector&
   chain(f.j2.translation(), f.j3.translation(), 0.05);
   chain(f.j3.translation(), f.j4.translation(), 0.0);
   chain(f.j4.translation(), f.j5.translation(), 0.0);
-  // Palm and fully open finger pads (j5 frame).
+  // Palm and finger pads, fully open or closed (j5 frame).
   AddBoxPoints(f.j5, {-0.022, -0.058, 0.006}, {0.022, 0.058, 0.030}, false, &out);
-  AddBoxPoints(f.j5, {-0.011, -0.051, 0.035}, {0.011, 0.051, 0.080}, false, &out);
+  const double pads = gripper_closed ? 0.011 : 0.051;
+  AddBoxPoints(f.j5, {-0.011, -pads, 0.035}, {0.011, pads, 0.080}, false, &out);
   if (held) {
     const Eigen::Isometry3d frame = f.grasp * Eigen::Translation3d(held->center) * Eigen::Isometry3d(held->rotation);
     AddBoxPoints(frame, -held->half, held->half, false, &out);
@@ -121,7 +123,7 @@ std::vector<ArmMotionPlanner::Probe> ArmMotionPlanner::Probes(const JointVector&
 
 std::optional<std::string> ArmMotionPlanner::Collision(const JointVector& q, const ArmWorld& world,
                                                        const std::optional<HeldObject>& held) const {
-  for (const Probe& p : Probes(q, held)) {
+  for (const Probe& p : Probes(q, held, world.gripper_closed)) {
     if (p.point.z() - p.radius < world.floor_z + options_.floor_margin) return "floor";
     for (const ObstacleBox& b : world.robot) {
       if (BoxDistance(p.point, b) < p.radius + options_.robot_margin) return "robot " + b.name;

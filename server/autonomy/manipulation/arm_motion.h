@@ -47,6 +47,7 @@ struct ArmWorld {
   std::vector<ObstacleBox> boxes;   // anything else
   std::vector<TableObstacle> tables;
   double floor_z = 0.0;
+  bool gripper_closed = false;      // the pads modelled closed (a push) instead of fully open
 };
 
 // The youBot's body below and around the arm (sim/models/youbot.xml geometry).
@@ -111,7 +112,8 @@ class ArmMotionPlanner {
     double radius;
     bool arm_link;  // false for the gripper and the held object
   };
-  std::vector<Probe> Probes(const JointVector& q, const std::optional<HeldObject>& held = std::nullopt) const;
+  std::vector<Probe> Probes(const JointVector& q, const std::optional<HeldObject>& held = std::nullopt,
+                            bool gripper_closed = false) const;
   // The name of what q collides with, or nothing when it is free.
   std::optional<std::string> Collision(const JointVector& q, const ArmWorld& world,
                                        const std::optional<HeldObject>& held = std::nullopt) const;

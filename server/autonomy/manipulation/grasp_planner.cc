@@ -315,6 +315,7 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
     plan.held.rotation = gf.linear().transpose() * o.frame;
     plan.held.half = Eigen::Vector3d(options.base_size / 2, options.base_size / 2, o.length / 2);
     plan.axis_in_gripper = gf.linear().transpose() * o.axis;
+    plan.center_above_table = o.center.z() - table.height;
     return plan;
   }
   plan.reason = "no feasible grasp (" + (first_reason.empty() ? std::string("no candidate") : first_reason) + ")";
@@ -325,38 +326,18 @@ bool IsHeld(double gap, const GraspPlan& plan, const GraspOptions& options) {
   return std::fabs(gap - plan.width) <= options.held_tolerance && gap > options.closed_gap + 0.01;
 }
 
-PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
-                    const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
-                    const GraspOptions& options) {
+namespace {
+
+// Sets the held object's centre down at `target` (base frame) with the first of the
+// gripper orientations (pitch, roll) whose above pose, lowering and retreat are feasible.
+PlacePlan PlaceWithOrientations(const GraspPlan& grasp, const Eigen::Vector3d& target,
+                                const std::vector<std::pair<double, double>>& orientations, const ArmWorld& world,
+                                const ArmMotionPlanner& planner, const JointVector& current,
+                                const GraspOptions& options, std::string last_reason) {
   PlacePlan plan;
   const ArmKinematics& k = planner.kinematics();
-  ArmWorld world;
-  world.robot = RobotBody();
-  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
-                          table.height});
-  // The object's centre at the spot, standing.
-  const Eigen::Vector3d target =
-      MapToBase(base_pose, {spot.x(), spot.y(), table.height + grasp.object_length / 2 + options.place_clearance});
-  // Gripper orientations (pitch, roll) turning the object's axis a (grasp frame) upright:
-  // Rz(roll) brings a into the x-z plane, then Ry(pitch) onto +-z.
-  const Eigen::Vector3d& a = grasp.axis_in_gripper;
-  std::vector<std::pair<double, double>> orientations;
-  const double r0 = std::atan2(-a.y(), a.x());
-  for (double roll : {r0, WrapAngle(r0 + kPi)}) {
-    const double h = std::cos(roll) * a.x() - std::sin(roll) * a.y();
-    for (double pitch : {std::atan2(-h, a.z()), std::atan2(h, -a.z())}) {
-      if (pitch < kPi / 3 - 1e-9 && pitch > -kPi + 1e-9) continue;  // keep the gripper pointing down or out
-      orientations.emplace_back(WrapAngle(pitch), roll);
-    }
-  }
-  // Closest to the grasp orientation first (least wrist motion).
-  std::sort(orientations.begin(), orientations.end(), [&](const auto& x, const auto& y) {
-    return std::fabs(WrapAngle(x.first - grasp.grasp.pitch)) + 0.5 * std::fabs(WrapAngle(x.second - grasp.grasp.roll)) <
-           std::fabs(WrapAngle(y.first - grasp.grasp.pitch)) + 0.5 * std::fabs(WrapAngle(y.second - grasp.grasp.roll));
-  });
   // Holding the object, a half turn of the roll is no longer the same pose.
   const IkOptions held_ik = GraspIk(options, true);
-  std::string last_reason = "no orientation turns the object upright";
   for (const auto& [pitch, roll] : orientations) {
     // The grasp centre p with p + R(p) c = target; R depends on p's azimuth: iterate.
     GripperPose place{target, pitch, roll};
@@ -402,6 +383,54 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
   }
   plan.reason = "no feasible placement (" + last_reason + ")";
   return plan;
+}
+
+}  // namespace
+
+PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
+                    const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
+                    const GraspOptions& options) {
+  ArmWorld world;
+  world.robot = RobotBody();
+  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
+                          table.height});
+  // The object's centre at the spot, standing.
+  const Eigen::Vector3d target =
+      MapToBase(base_pose, {spot.x(), spot.y(), table.height + grasp.object_length / 2 + options.place_clearance});
+  // Gripper orientations (pitch, roll) turning the object's axis a (grasp frame) upright:
+  // Rz(roll) brings a into the x-z plane, then Ry(pitch) onto +-z.
+  const Eigen::Vector3d& a = grasp.axis_in_gripper;
+  std::vector<std::pair<double, double>> orientations;
+  const double r0 = std::atan2(-a.y(), a.x());
+  for (double roll : {r0, WrapAngle(r0 + kPi)}) {
+    const double h = std::cos(roll) * a.x() - std::sin(roll) * a.y();
+    for (double pitch : {std::atan2(-h, a.z()), std::atan2(h, -a.z())}) {
+      if (pitch < kPi / 3 - 1e-9 && pitch > -kPi + 1e-9) continue;  // keep the gripper pointing down or out
+      orientations.emplace_back(WrapAngle(pitch), roll);
+    }
+  }
+  // Closest to the grasp orientation first (least wrist motion).
+  std::sort(orientations.begin(), orientations.end(), [&](const auto& x, const auto& y) {
+    return std::fabs(WrapAngle(x.first - grasp.grasp.pitch)) + 0.5 * std::fabs(WrapAngle(x.second - grasp.grasp.roll)) <
+           std::fabs(WrapAngle(y.first - grasp.grasp.pitch)) + 0.5 * std::fabs(WrapAngle(y.second - grasp.grasp.roll));
+  });
+  return PlaceWithOrientations(grasp, target, orientations, world, planner, current, options,
+                               "no orientation turns the object upright");
+}
+
+PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
+                             const TableEstimate& table, const ArmMotionPlanner& planner,
+                             const JointVector& current, const GraspOptions& options) {
+  ArmWorld world;
+  world.robot = RobotBody();
+  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
+                          table.height});
+  // The grasp's pitch and roll (relative to the arm plane, which only turns about z) keep
+  // the object as it lay; its centre as high above the table as when it was picked.
+  const double above_table = grasp.center_above_table + options.place_clearance;
+  const Eigen::Vector3d target = MapToBase(base_pose, {spot.x(), spot.y(), table.height + above_table});
+  return PlaceWithOrientations(grasp, target, {{grasp.grasp.pitch, grasp.grasp.roll}}, world, planner, current,
+                               options, "no orientation");
 }
 
 std::vector<ObjectChoice> RankObjects(std::span<const ObjectEstimate> objects, const TableEstimate& table,

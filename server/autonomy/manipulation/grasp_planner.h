@@ -122,6 +122,7 @@ struct GraspPlan {
   double object_length = 0.0;       // m along the object's axis
   HeldObject held;                  // the object in the grasp frame
   Eigen::Vector3d axis_in_gripper = Eigen::Vector3d::UnitZ();  // object's axis, grasp frame
+  double center_above_table = 0.0;  // m, the object's centre above the table top when grasped
 };
 
 // Plans a grasp of `object` (map frame) from the base at `base_pose` (map frame), starting
@@ -146,6 +147,14 @@ struct PlacePlan {
 PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
                     const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                     const GraspOptions& options = {});
+
+// Plans setting the held object down at `spot` the way it was picked up: the grasp's pitch
+// and roll (relative to the arm plane, which turns only about z, so the object's axis keeps
+// its tilt: a lying object is set down lying on the same face), its centre as high above
+// the table as when grasped. For objects PlanPlace cannot stand up (lying ones).
+PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
+                             const TableEstimate& table, const ArmMotionPlanner& planner,
+                             const JointVector& current, const GraspOptions& options = {});
 
 // The next object to pick: every estimate on the source table with its free space (the
 // smallest footprint gap to a neighbour, perception::FootprintGap) and a grasp planned from

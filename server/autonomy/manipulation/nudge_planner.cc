@@ -6,6 +6,8 @@
 #include <optional>
 #include <utility>
 
+#include <Eigen/Geometry>
+
 namespace youbot::autonomy::manipulation {
 namespace {
 
@@ -316,6 +318,319 @@ NudgePlan ChooseNudge(const ObjectEstimate& object, std::span<const ObjectEstima
   return first;
 }
 
+void AddObjectBoxes(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                    const Eigen::Vector3d& base_pose, double half_width, double margin, ArmWorld* world) {
+  for (const ObjectEstimate& o : objects) {
+    const bool lying = o.posture == ObjectPosture::kLying;
+    const double h = o.height > 0 ? o.height : 2 * half_width;
+    const double along = lying ? std::max(o.length / 2, half_width) : half_width;
+    const Eigen::Vector3d c = MapToBase(base_pose, o.center);
+    world->boxes.push_back({"other object",
+                            {c.x(), c.y(), table.height + h / 2},
+                            {along + margin, half_width + margin, h / 2 + margin},
+                            o.yaw - base_pose.z()});
+  }
+}
+
+FrontGrasp ChooseFrontGrasp(const ObjectEstimate& object, std::span<const ObjectEstimate> others,
+                            const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
+                            const NudgeOptions& options, const GraspOptions& grasp) {
+  FrontGrasp out;
+  const Eigen::Vector2d d = object.center.head<2>() - table.center;
+  const double own = std::atan2(d.y(), d.x());
+  const int n = static_cast<int>(std::floor(options.grasp_bearing_search / options.grasp_bearing_step + 1e-9));
+  for (int i = 0; i <= 2 * n; ++i) {
+    const int step = (i + 1) / 2 * (i % 2 == 1 ? 1 : -1);
+    const double bearing = WrapAngle(own + step * options.grasp_bearing_step);
+    const Eigen::Vector3d base = NudgeDockPose(table, bearing, options);
+    GraspPlan g = PlanGrasp(object, base, table, planner, current, grasp);
+    if (!g.ok) {
+      if (i == 0) out.reason = g.reason;
+      continue;
+    }
+    ArmWorld world;
+    world.robot = RobotBody();
+    world.tables.push_back(
+        {MapToBase(base, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
+    AddObjectBoxes(others, table, base, options.object_half, options.object_margin, &world);
+    bool clear = !planner.Collision(g.q_pre, world);
+    for (const JointVector& q : g.approach.points) clear = clear && !planner.Collision(q, world);
+    // The held object against the others (not the table it leaves).
+    ArmWorld lifting_world = world;
+    lifting_world.tables.clear();
+    for (const JointVector& q : g.lifting.points) clear = clear && !planner.Collision(q, lifting_world, g.held);
+    if (!clear) {
+      if (i == 0) out.reason = "the arm would hit another object";
+      continue;
+    }
+    out.ok = true;
+    out.reason.clear();
+    out.bearing = bearing;
+    out.base_pose = base;
+    out.plan = std::move(g);
+    return out;
+  }
+  if (out.reason.empty()) out.reason = "no front-on dock";
+  out.reason = "no grasp from a front-on dock (" + out.reason + ")";
+  return out;
+}
+
+namespace {
+
+// The object turned about the j1 axis (base frame j1) by `angle`: centre, yaw and footprint.
+ObjectEstimate TurnedAbout(const ObjectEstimate& object, const Eigen::Vector2d& j1_map, double angle) {
+  ObjectEstimate e = object;
+  const Eigen::Vector2d r = object.center.head<2>() - j1_map;
+  const Eigen::Vector2d t = Eigen::Rotation2Dd(angle) * r;
+  e.center.head<2>() = j1_map + t;
+  e.centroid = e.center;
+  e.yaw = object.yaw + angle;
+  e.footprint_yaw = object.footprint_yaw + angle;
+  const Eigen::Vector2d a = Eigen::Rotation2Dd(angle) * object.axis.head<2>();
+  e.axis.head<2>() = a;
+  return e;
+}
+
+// Half the object's footprint extent along a horizontal direction (base frame angle
+// `direction`, the object's footprint yaw in the same frame).
+double ExtentAlong(const ObjectEstimate& o, double direction, double footprint_yaw, double half) {
+  if (o.posture == ObjectPosture::kStanding && o.shape == ObjectShape::kCylinder) return half;
+  const double hl = o.posture == ObjectPosture::kStanding ? half : std::max(half, o.footprint.x() / 2);
+  const double hw = o.posture == ObjectPosture::kStanding ? half : std::max(half, o.footprint.y() / 2);
+  const double rel = direction - footprint_yaw;
+  return hl * std::fabs(std::cos(rel)) + hw * std::fabs(std::sin(rel));
+}
+
+bool GraspableAt(const ObjectEstimate& e, std::span<const ObjectEstimate> others, const TableEstimate& table,
+                 const ArmMotionPlanner& planner, const JointVector& current, const PushOptions& push,
+                 const NudgeOptions& options, const GraspOptions& grasp, const DockOptions& dock) {
+  const Eigen::Vector3d side = DockPose(table, DockBearing(table, e, dock), planner.kinematics().geometry(), dock);
+  if (PlanGrasp(e, side, table, planner, current, grasp).ok) return true;
+  NudgeOptions o = options;
+  o.grasp_bearing_search = push.grasp_search;
+  o.grasp_bearing_step = push.graspable_step * 2;
+  return ChooseFrontGrasp(e, others, table, planner, current, o, grasp).ok;
+}
+
+}  // namespace
+
+NudgePlan PlanPush(const ObjectEstimate& object, std::span<const ObjectEstimate> others, const TableEstimate& table,
+                   const Eigen::Vector3d& base_pose, const ArmMotionPlanner& planner, const JointVector& current,
+                   const PushOptions& push, const NudgeOptions& options, const GraspOptions& grasp,
+                   const DockOptions& dock) {
+  NudgePlan plan;
+  plan.base_pose = base_pose;
+  plan.closed_gripper = true;
+  if (object.posture == ObjectPosture::kTilted) {
+    plan.reason = "tilted objects are not pushed";
+    return plan;
+  }
+  const ArmKinematics& k = planner.kinematics();
+  const MotionOptions& m = planner.options();
+  const Eigen::Vector2d j1(k.geometry().j1[0], k.geometry().j1[1]);
+  const Eigen::Vector2d j1_map = BaseToMap(base_pose, {j1.x(), j1.y(), 0}).head<2>();
+  const Eigen::Vector3d o3 = MapToBase(base_pose, object.center);
+  const Eigen::Vector2d rel = o3.head<2>() - j1;
+  const double radius = rel.norm();
+  const double azimuth = std::atan2(rel.y(), rel.x());
+  const Eigen::Vector2d table_c = MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>();
+  const double h = object.height > 0 ? object.height : 2 * options.object_half;
+  const bool lying = object.posture == ObjectPosture::kLying;
+  const double fyaw = (lying ? object.footprint_yaw : object.yaw) - base_pose.z();
+
+  ArmWorld world;
+  world.robot = RobotBody();
+  world.tables.push_back({table_c, table.radius, table.height});
+  world.gripper_closed = true;
+  AddObjectBoxes(others, table, base_pose, options.object_half, options.object_margin, &world);
+
+  const double along = lying ? std::max(options.object_half, object.footprint.x() / 2) : options.object_half;
+  const auto pushed_box = [&](const ObjectEstimate& e) {
+    const Eigen::Vector3d c = MapToBase(base_pose, e.center);
+    const double y = (lying ? e.footprint_yaw : e.yaw) - base_pose.z();
+    return PushedBox{{c.x(), c.y(), table.height + h / 2},
+                     {along, options.object_half, h / 2},
+                     e.shape == ObjectShape::kCylinder && !lying ? 0.0 : y};
+  };
+  const double outline = std::hypot(along, options.object_half);
+  std::vector<double> gap0;
+  for (const ObjectEstimate& other : others) gap0.push_back(perception::FootprintGap(object, other));
+
+  std::string reason = "no sweep direction works";
+  for (double sign : {1.0, -1.0}) {
+    // The pads sit behind the object (opposite the sweep direction) across the arm plane.
+    if (lying && object.shape == ObjectShape::kCylinder &&
+        std::fabs(std::remainder(azimuth + sign * kPi / 2 - fyaw, kPi)) > push.max_roll_angle) {
+      reason = "a lying cylinder pushed across its axis rolls";
+      continue;
+    }
+    const double extent = ExtentAlong(object, azimuth + sign * kPi / 2, fyaw, options.object_half);
+    const double lead_contact = (push.pusher_half + extent) / radius;
+    const double lead = (push.pusher_half + extent + push.lead_clearance) / radius;
+    std::optional<double> theta_end;
+    std::string path_reason;
+    double next_check = 0.0;
+    for (double theta = 0.0; theta <= push.max_sweep + 1e-9 && !theta_end && path_reason.empty();
+         theta += options.sweep_step) {
+      const ObjectEstimate e = TurnedAbout(object, j1_map, sign * theta);
+      const double d = (e.center.head<2>() - table.center).norm();
+      if (d + outline > table.radius - options.rim_margin) path_reason = "the push would bring it too near the rim";
+      bool free = true;
+      for (size_t i = 0; i < others.size() && path_reason.empty(); ++i) {
+        const double gap = perception::FootprintGap(e, others[i]);
+        if (gap < std::min(options.min_clearance, gap0[i] - push.shrink_tolerance)) {
+          path_reason = "another object is in the way";
+        }
+        free = free && gap >= push.free_clearance;
+      }
+      const double d0 = (object.center.head<2>() - table.center).norm();
+      if (path_reason.empty() && free && d >= d0 + push.min_outward && theta >= next_check) {
+        next_check = theta + push.graspable_step;
+        if (GraspableAt(e, others, table, planner, current, push, options, grasp, dock)) theta_end = theta;
+      }
+    }
+    if (!theta_end) {
+      reason = path_reason.empty() ? "the sweep range does not free it" : path_reason;
+      continue;
+    }
+    const ObjectEstimate expected = TurnedAbout(object, j1_map, sign * *theta_end);
+    const double sweep = sign * (*theta_end + (lead - lead_contact) + options.sweep_extra);
+    for (double pitch = options.min_pitch; pitch <= push.max_pitch + 1e-9; pitch += options.pitch_step) {
+      // The closed pads' and the palm's lowest points (sim/models/youbot.xml: palm centre
+      // 39.5 mm behind the grasp centre, 12 mm thick, 58 mm half-width along the stroke).
+      const double c = std::cos(pitch), sn = std::fabs(std::sin(pitch));
+      const double pads = options.tip_clearance + 0.0225 * std::fabs(c) + 0.011 * sn;
+      const double palm = push.palm_clearance + 0.0395 * c + 0.012 * std::fabs(c) + 0.058 * sn;
+      const double z = table.height + std::max(pads, palm);
+      for (double offset = options.min_offset; offset <= options.max_offset + 1e-9; offset += options.offset_step) {
+        const double r = radius - offset;
+        const double a0 = azimuth - sign * lead;
+        const GripperPose start{{j1.x() + r * std::cos(a0), j1.y() + r * std::sin(a0), z}, pitch, kPi / 2};
+        const IkResult qs = k.Solve(start, current, GraspIk(grasp, false));
+        if (qs.status != IkStatus::kOk) {
+          reason = std::string("push pose ") + ToString(qs.status);
+          continue;
+        }
+        ArmWorld with_pushed = world;
+        const PushedBox at_start = pushed_box(object);
+        with_pushed.boxes.push_back({"pushed object", at_start.center, at_start.half, at_start.yaw});
+        const Eigen::Vector3d inward(-std::cos(a0), -std::sin(a0), 0.0);
+        const GripperPose aboves[2] = {
+            {start.position + Eigen::Vector3d(0, 0, options.approach_height), pitch, kPi / 2},
+            {start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise), pitch,
+             kPi / 2}};
+        std::optional<std::pair<JointVector, MotionResult>> approach;
+        for (const GripperPose& above : aboves) {
+          if (approach) break;
+          const IkResult qa = k.Solve(above, qs.best.q, GraspIk(grasp, false));
+          if (qa.status != IkStatus::kOk) {
+            reason = std::string("above the object ") + ToString(qa.status);
+            continue;
+          }
+          if (auto hit = planner.Collision(qa.best.q, with_pushed)) {
+            reason = "before lowering the arm hits the " + *hit;
+            continue;
+          }
+          MotionResult lowering = planner.CartesianMove(qa.best.q, start, with_pushed);
+          if (!lowering.ok) {
+            reason = "lowering: " + lowering.error;
+            continue;
+          }
+          approach.emplace(qa.best.q, std::move(lowering));
+        }
+        if (!approach) continue;
+        const JointVector q_start = approach->second.trajectory.points.back();
+        JointVector q_end = q_start;
+        q_end[0] += sweep;
+        if (!k.WithinLimits(q_end, grasp.limit_margin)) {
+          reason = "the sweep goes beyond j1's limit";
+          continue;
+        }
+        std::string sweep_reason;
+        const int steps = std::max(1, static_cast<int>(std::ceil(std::fabs(sweep) / options.sweep_step)));
+        for (int i = 0; i <= steps && sweep_reason.empty(); ++i) {
+          JointVector q = q_start;
+          const double turned = std::fabs(sweep) * i / steps;
+          q[0] += sign * turned;
+          if (auto hit = planner.Collision(q, world)) sweep_reason = "the sweep hits the " + *hit;
+          const double moved = std::clamp(turned - (lead - lead_contact), 0.0, *theta_end);
+          const PushedBox at = pushed_box(TurnedAbout(object, j1_map, sign * moved));
+          if (sweep_reason.empty() && !ClearOfPushed(planner, q, at, options.link_radius, options.palm_clearance)) {
+            sweep_reason = "the palm or the arm would touch the object while pushing";
+          }
+        }
+        if (!sweep_reason.empty()) {
+          reason = sweep_reason;
+          continue;
+        }
+        JointVector q_back = q_end;
+        q_back[0] -= sign * options.back_off;
+        const PushedBox at_end = pushed_box(expected);
+        ArmWorld with_end = world;
+        with_end.boxes.push_back({"pushed object", at_end.center, at_end.half, at_end.yaw});
+        if (auto hit = planner.Collision(q_back, world)) {
+          reason = "backing off hits the " + *hit;
+          continue;
+        }
+        const GripperPose back_pose = k.Forward(q_back);
+        const GripperPose lifted{back_pose.position + Eigen::Vector3d(0, 0, options.lift_height), back_pose.pitch,
+                                 back_pose.roll};
+        const MotionResult lifting = planner.CartesianMove(q_back, lifted, world);
+        if (!lifting.ok) {
+          reason = "lifting: " + lifting.error;
+          continue;
+        }
+        bool clear = true;
+        for (const JointVector& q : lifting.trajectory.points) {
+          clear = clear && ClearOfPushed(planner, q, at_end, options.link_radius, options.palm_clearance);
+        }
+        if (!clear) {
+          reason = "lifting: the palm or the arm would touch the object";
+          continue;
+        }
+        plan.ok = true;
+        plan.reason.clear();
+        plan.pitch = pitch;
+        plan.offset = offset;
+        plan.sweep = sweep;
+        plan.push_height = z;
+        plan.expected = expected;
+        plan.expected_distance = (expected.center.head<2>() - table.center).norm();
+        plan.q_above = approach->first;
+        plan.q_start = q_start;
+        plan.q_end = q_end;
+        plan.q_back = q_back;
+        plan.q_lifted = lifting.trajectory.points.back();
+        plan.lowering = approach->second.trajectory;
+        plan.sweeping = TurnJ1(q_start, sweep, options.sweep_speed, m);
+        plan.backing = TurnJ1(q_end, -sign * options.back_off, options.sweep_speed, m);
+        plan.lifting = lifting.trajectory;
+        return plan;
+      }
+    }
+  }
+  plan.reason = "no feasible push (" + reason + ")";
+  return plan;
+}
+
+NudgePlan ChoosePush(const ObjectEstimate& object, std::span<const ObjectEstimate> others, const TableEstimate& table,
+                     const ArmMotionPlanner& planner, const JointVector& current, const PushOptions& push,
+                     const NudgeOptions& options, const GraspOptions& grasp, const DockOptions& dock) {
+  const Eigen::Vector2d d = object.center.head<2>() - table.center;
+  const double own = std::atan2(d.y(), d.x());
+  const int n = static_cast<int>(std::floor(options.bearing_search / push.graspable_step + 1e-9));
+  NudgePlan first;
+  for (int i = 0; i <= 2 * n; ++i) {
+    const int step = (i + 1) / 2 * (i % 2 == 1 ? 1 : -1);
+    const double bearing = WrapAngle(own + step * push.graspable_step);
+    NudgePlan plan = PlanPush(object, others, table, NudgeDockPose(table, bearing, options), planner, current, push,
+                              options, grasp, dock);
+    if (plan.ok) return plan;
+    if (i == 0) first = std::move(plan);
+  }
+  return first;
+}
+
 std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to_above) {
   const auto trajectory = [](std::string name, const JointTrajectory& t) {
     ArmStep s;
@@ -326,8 +641,8 @@ std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to
   };
   ArmStep open;
   open.kind = ArmStep::Kind::kGripper;
-  open.name = "open";
-  open.close = false;
+  open.name = plan.closed_gripper ? "close" : "open";
+  open.close = plan.closed_gripper;
   return {open,
           trajectory("to above the object", to_above),
           trajectory("lower beside", plan.lowering),

@@ -78,6 +78,10 @@ struct NudgeOptions {
   double object_half = 0.025;        // m, half the object's base (50 mm)
   double pad_inner = 0.041;          // m, arm plane to an open pad's inner face
   bool check_graspable = true;       // the predicted end pose must have a grasp plan
+  // rad either side of the object's bearing searched for a grasp from a front-on dock
+  // (ChooseFrontGrasp; the default house's lying pink box is grasped 1.0 rad off its own)
+  double grasp_bearing_search = 1.3;
+  double grasp_bearing_step = 0.05;  // rad
 };
 
 struct NudgePlan {
@@ -95,6 +99,7 @@ struct NudgePlan {
   JointTrajectory sweeping;               // start -> end (j1 only)
   JointTrajectory backing;                // end -> back (j1 only)
   JointTrajectory lifting;                // back -> lifted (straight up)
+  bool closed_gripper = false;            // a push (PlanPush): the gripper closes first
 };
 
 // JSON (absent fields keep their defaults; LoadOptions in server/autonomy/perception/options_json.h
@@ -104,7 +109,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeOptions, dock_gap, base_fro
                                                 max_offset, offset_step, cage_clearance, palm_clearance, link_radius,
                                                 approach_height, approach_in, approach_rise, lift_height, back_off, min_final_distance,
                                                 rim_margin, max_sweep, sweep_extra, sweep_step, sweep_speed, min_clearance,
-                                                object_margin, object_half, pad_inner, check_graspable)
+                                                object_margin, object_half, pad_inner, check_graspable,
+                                                grasp_bearing_search, grasp_bearing_step)
 
 // The base pose (x, y, yaw; map frame) facing the table centre from `bearing`, its front
 // dock_gap from the rim.
@@ -125,7 +131,88 @@ NudgePlan ChooseNudge(const perception::ObjectEstimate& object, std::span<const 
                       const NudgeOptions& options = {}, const GraspOptions& grasp = {},
                       const DockOptions& dock = {});
 
-// Open, joint move to above the object (`to_above`, e.g. planner.JointMove(now, q_above)),
+// A grasp from a front-on (nudge) dock, for objects no side-on dock reaches (the j1 axis
+// is 0.07 m nearer the table centre front-on): front-on dock bearings searched nearest the
+// object's own first, the first bearing where PlanGrasp works and the approach and the
+// lift keep the arm (pads included) clear of `others` (boxes of their footprint, lying ones
+// along their axis, inflated by object_margin).
+struct FrontGrasp {
+  bool ok = false;
+  std::string reason;                                    // the own bearing's, when !ok
+  double bearing = 0.0;                                  // rad
+  Eigen::Vector3d base_pose = Eigen::Vector3d::Zero();   // map frame
+  GraspPlan plan;
+};
+FrontGrasp ChooseFrontGrasp(const perception::ObjectEstimate& object,
+                            std::span<const perception::ObjectEstimate> others, const TableEstimate& table,
+                            const ArmMotionPlanner& planner, const JointVector& current,
+                            const NudgeOptions& options = {}, const GraspOptions& grasp = {});
+
+// The other objects on a table as boxes in the arm's world at `base_pose`: standing ones
+// their footprint up to their height, lying ones `length` along their axis, each inflated
+// by `margin`.
+void AddObjectBoxes(std::span<const perception::ObjectEstimate> objects, const TableEstimate& table,
+                    const Eigen::Vector3d& base_pose, double half_width, double margin, ArmWorld* world);
+
+// Push: a closed-gripper j1 sweep that slides one object of a packed cluster out of it.
+// Where PlanNudge cages the object between the open pads (every neighbour 4 cm from its
+// path), the push needs room on one side only:
+//   1. The closed gripper (roll pi/2: the pads, 22 mm across, are the pusher; the palm
+//      behind them is narrower than the object's lead) is lowered straight down (or brought
+//      in from the robot's side) beside the object, `lead_clearance` from its face across
+//      the arm plane, the pads' lowest point tip_clearance and the palm's palm_clearance
+//      above the table, the object's
+//      centre up to max_offset beyond the grasp centre.
+//   2. j1 alone turns towards the object: the pads push it along the circle about the j1
+//      axis (its predicted pose turns with it). The path must stay on the table (rim_margin)
+//      and never come nearer a neighbour than it started (less shrink_tolerance) nor nearer than
+//      min_clearance unless it already was. The sweep ends at the first angle where the
+//      object is `free_clearance` from every other, min_outward farther from the table
+//      centre than it started, and a grasp exists there (a side-on dock PlanGrasp or
+//      ChooseFrontGrasp), plus sweep_extra.
+//   3. j1 backs off, the gripper rises.
+// Checked like a nudge: the arm against the robot, the table and the other objects in every
+// pose of the lowering (the pushed object too) and of the sweep, the palm and the links
+// clear of the pushed object where it is predicted. Standing and lying objects (lying
+// cylinders only along their axis: pushed across it they roll); tilted ones are refused.
+struct PushOptions {
+  double lead_clearance = 0.008;   // m, pads to the object's face before the push
+  double pusher_half = 0.011;      // m, half the closed pads across the arm plane
+  double free_clearance = 0.035;   // m from every other object's footprint at the end
+  // m a neighbour's footprint gap may shrink along the path (the predicted footprint turns
+  // with j1, so an object leaving a neighbour it touches may graze it at first)
+  double shrink_tolerance = 0.006;
+  double max_sweep = 0.7;          // rad of j1
+  // m the object must end farther from the table centre than it started (pushes go out of
+  // the cluster; a lying cylinder pushed inwards rolled 4 cm past its prediction)
+  double min_outward = 0.02;
+  // rad, largest angle between a lying cylinder's axis and the push (across it, it rolls)
+  double max_roll_angle = 0.5;
+  // rad of the gripper axis from straight up (from NudgeOptions::min_pitch): at roll pi/2
+  // the palm (116 mm across the fingers' stroke) stands in the arm plane, so a nearly
+  // horizontal gripper must push high; steeper pitches push lower
+  double max_pitch = 2.8;
+  double palm_clearance = 0.012;   // m, the palm's lowest point above the table
+  double graspable_step = 0.05;    // rad of sweep between grasp checks once free
+  double grasp_search = 0.6;       // rad either side for the front-on grasp check at the end
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PushOptions, lead_clearance, pusher_half, free_clearance, shrink_tolerance, max_sweep, min_outward, max_roll_angle,
+                                                max_pitch, palm_clearance,
+                                                graspable_step, grasp_search)
+
+NudgePlan PlanPush(const perception::ObjectEstimate& object, std::span<const perception::ObjectEstimate> others,
+                   const TableEstimate& table, const Eigen::Vector3d& base_pose, const ArmMotionPlanner& planner,
+                   const JointVector& current, const PushOptions& push = {}, const NudgeOptions& options = {},
+                   const GraspOptions& grasp = {}, const DockOptions& dock = {});
+
+// Searches the front-on dock bearing (nearest the object's own first, options.bearing_search
+// either side in steps of push.graspable_step) for the first feasible push.
+NudgePlan ChoosePush(const perception::ObjectEstimate& object, std::span<const perception::ObjectEstimate> others,
+                     const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
+                     const PushOptions& push = {}, const NudgeOptions& options = {}, const GraspOptions& grasp = {},
+                     const DockOptions& dock = {});
+
+// Open (a push: close), joint move to above the object (`to_above`, e.g. planner.JointMove(now, q_above)),
 // lower, sweep, back off, lift.
 std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to_above);
 

@@ -103,15 +103,22 @@ class TableFixture : public ::testing::Test {
       e.height = o.size.z();
       e.axis = Eigen::Vector3d::UnitZ();
       e.yaw = std::remainder(std::atan2(r(1, 0), r(0, 0)), kPi / 2);
+      e.footprint = {o.size.x(), o.size.y()};
+      e.footprint_yaw = e.yaw;
     } else if (o.tilt > 80 * kPi / 180) {
       e.posture = perception::ObjectPosture::kLying;
       e.height = o.size.x();
       e.axis.z() = 0;
       e.axis.normalize();
       e.yaw = std::remainder(std::atan2(e.axis.y(), e.axis.x()), kPi);
+      // The footprint along the axis (FootprintGap and the arm's obstacles use it).
+      e.footprint = {o.size.z(), o.size.x()};
+      e.footprint_yaw = e.yaw;
     } else {
       e.posture = perception::ObjectPosture::kTilted;
       e.height = o.position.z() - table_height + 0.5 * o.size.z() * std::cos(o.tilt);
+      e.footprint = {o.size.z() * std::sin(o.tilt) + o.size.x() * std::cos(o.tilt), o.size.y()};
+      e.footprint_yaw = std::atan2(e.axis.y(), e.axis.x());
     }
     return e;
   }

@@ -20,6 +20,6 @@ target_compile_definitions(youbot_arm_model_test PRIVATE YOUBOT_SOURCE_DIR="${PR
 gtest_discover_tests(youbot_arm_model_test DISCOVERY_TIMEOUT 60)
 
 # Nudge planning (an out-of-reach object slid outwards) on synthetic tables and objects.
-add_executable(youbot_nudge_planner_test nudge_planner_test.cc)
+add_executable(youbot_nudge_planner_test nudge_planner_test.cc push_planner_test.cc)
 target_link_libraries(youbot_nudge_planner_test PRIVATE youbot_autonomy_manipulation GTest::gtest_main)
 gtest_discover_tests(youbot_nudge_planner_test DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,154 @@
+// The hard-table tools on a synthetic packed cluster (the default house's hard table, its
+// objects relative to the table centre): the closed-gripper push (PlanPush / ChoosePush),
+// the grasp from a front-on dock (ChooseFrontGrasp) and the set-down as grasped
+// (PlanPlaceAsGrasped) for lying objects, and the closed pads in the arm's collision model.
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "server/autonomy/manipulation/grasp_planner.h"
+#include "server/autonomy/manipulation/nudge_planner.h"
+#include "server/autonomy/perception/object_estimator.h"
+
+namespace youbot::autonomy::manipulation {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+using perception::ObjectEstimate;
+using perception::ObjectPosture;
+using perception::ObjectShape;
+
+const TableEstimate kTable{{-5.4, 4.6}, 0.4, 0.185};
+const JointVector kHome{0, 0, 0, 0, 0};
+
+ObjectEstimate Standing(double x, double y, double height, ObjectShape shape, double yaw) {
+  ObjectEstimate o;
+  o.center = {kTable.center.x() + x, kTable.center.y() + y, kTable.height + height / 2};
+  o.centroid = o.center;
+  o.height = o.length = height;
+  o.shape = shape;
+  o.yaw = std::remainder(yaw, kPi / 2);
+  o.footprint = {0.05, 0.05};
+  o.footprint_yaw = o.yaw;
+  return o;
+}
+
+ObjectEstimate Lying(double x, double y, double length, ObjectShape shape, double axis_yaw) {
+  ObjectEstimate o = Standing(x, y, 0.05, shape, 0.0);
+  o.posture = ObjectPosture::kLying;
+  o.length = length;
+  o.yaw = std::remainder(axis_yaw, kPi);
+  o.axis = {std::cos(o.yaw), std::sin(o.yaw), 0.0};
+  o.footprint = {length, 0.05};
+  o.footprint_yaw = o.yaw;
+  o.tilt = kPi / 2;
+  return o;
+}
+
+// The default house's hard table (sim/scenarios/default_house.json), red box left out.
+struct Cluster {
+  ObjectEstimate purple = Standing(-0.017, 0.027, 0.09, ObjectShape::kCylinder, 0.0);
+  ObjectEstimate cyan = Lying(0.073, 0.012, 0.104, ObjectShape::kCylinder, 0.45);
+  ObjectEstimate pink = Lying(0.159, 0.019, 0.084, ObjectShape::kBox, -1.22);
+  ObjectEstimate white = Standing(0.050, 0.067, 0.095, ObjectShape::kBox, -0.77);
+};
+
+TEST(PushPlanner, PushesTheOuterLyingBoxOfAPackedClusterFreeWithTheClosedGripper) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const Cluster c;
+  const std::vector<ObjectEstimate> others = {c.purple, c.cyan, c.white};
+  ASSERT_LT(perception::FootprintGap(c.pink, c.cyan), 0.01) << "premise: touching";
+  ASSERT_FALSE(ChooseFrontGrasp(c.pink, others, kTable, planner, kHome).ok) << "premise: not graspable";
+  const NudgePlan plan = ChoosePush(c.pink, others, kTable, planner, kHome);
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_TRUE(plan.closed_gripper);
+  for (const ObjectEstimate& o : others) EXPECT_GE(perception::FootprintGap(plan.expected, o), 0.035);
+  const Eigen::Vector3d side = DockPose(kTable, DockBearing(kTable, plan.expected));
+  EXPECT_TRUE(PlanGrasp(plan.expected, side, kTable, planner, kHome).ok ||
+              ChooseFrontGrasp(plan.expected, others, kTable, planner, kHome).ok);
+  // The steps close the gripper first; only j1 moves while pushing.
+  const std::vector<ArmStep> steps = NudgeSteps(plan, plan.lowering);
+  ASSERT_FALSE(steps.empty());
+  EXPECT_EQ(steps.front().kind, ArmStep::Kind::kGripper);
+  EXPECT_TRUE(steps.front().close);
+  for (const JointVector& q : plan.sweeping.points) {
+    for (int i = 1; i < 5; ++i) EXPECT_NEAR(q[i], plan.sweeping.points.front()[i], 1e-12);
+  }
+  // Within the limits and clear of the robot, the table and the others (closed pads).
+  ArmWorld w;
+  w.robot = RobotBody();
+  w.gripper_closed = true;
+  w.tables.push_back({MapToBase(plan.base_pose, {kTable.center.x(), kTable.center.y(), 0}).head<2>(), kTable.radius,
+                      kTable.height});
+  AddObjectBoxes(others, kTable, plan.base_pose, 0.025, 0.0, &w);
+  for (const JointTrajectory* t : {&plan.lowering, &plan.sweeping, &plan.backing, &plan.lifting}) {
+    for (const JointVector& q : t->points) {
+      EXPECT_TRUE(k.WithinLimits(q));
+      EXPECT_FALSE(planner.Collision(q, w).has_value());
+    }
+  }
+}
+
+TEST(PushPlanner, RefusesTiltedObjectsAndPathsIntoANeighbour) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  ObjectEstimate tilted = Standing(0.1, 0.1, 0.09, ObjectShape::kBox, 0.0);
+  tilted.posture = ObjectPosture::kTilted;
+  EXPECT_FALSE(ChoosePush(tilted, {}, kTable, planner, kHome).ok);
+  // Boxed in on every side: no push.
+  const ObjectEstimate o = Standing(0.15, 0.0, 0.09, ObjectShape::kBox, 0.0);
+  std::vector<ObjectEstimate> ring;
+  for (int i = 0; i < 8; ++i) {
+    const double a = i * kPi / 4;
+    ring.push_back(Standing(0.15 + 0.056 * std::cos(a), 0.056 * std::sin(a), 0.09, ObjectShape::kCylinder, 0.0));
+  }
+  EXPECT_FALSE(ChoosePush(o, ring, kTable, planner, kHome).ok);
+}
+
+TEST(FrontGrasp, ReachesALyingObjectNoSideOnDockReachesAndSetsItDownLying) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const ObjectEstimate o = Lying(0.159, 0.019, 0.084, ObjectShape::kBox, -1.22);
+  for (double b = -kPi; b < kPi; b += 0.1) {
+    ASSERT_FALSE(PlanGrasp(o, DockPose(kTable, b), kTable, planner, kHome).ok) << "premise: side-on out of reach";
+  }
+  const FrontGrasp f = ChooseFrontGrasp(o, {}, kTable, planner, kHome);
+  ASSERT_TRUE(f.ok) << f.reason;
+  EXPECT_NEAR(f.plan.center_above_table, 0.025, 1e-9);
+  // Standing it up is not possible; set down as grasped, it lies flat again.
+  const Eigen::Vector2d spot = kTable.center + Eigen::Vector2d(0.30, -0.10);
+  EXPECT_FALSE(PlanPlace(f.plan, spot, f.base_pose, kTable, planner, f.plan.q_lift).ok);
+  const PlacePlan p = PlanPlaceAsGrasped(f.plan, spot, f.base_pose, kTable, planner, f.plan.q_lift);
+  ASSERT_TRUE(p.ok) << p.reason;
+  const Eigen::Isometry3d g = k.GraspFrame(p.q_place);
+  const Eigen::Vector3d axis = g.linear() * f.plan.axis_in_gripper;
+  EXPECT_LT(std::fabs(axis.z()), 1e-6);
+  const Eigen::Vector3d centre = BaseToMap(f.base_pose, g * f.plan.held.center);
+  EXPECT_NEAR((centre.head<2>() - spot).norm(), 0.0, 1e-3);
+  EXPECT_NEAR(centre.z(), kTable.height + 0.025 + GraspOptions{}.place_clearance, 1e-3);
+  // A neighbour where the fingers close: refused.
+  const Eigen::Vector3d closing = Eigen::Vector3d::UnitZ().cross(o.axis).normalized();
+  ObjectEstimate n = Standing(0.159 + 0.052 * closing.x(), 0.019 + 0.052 * closing.y(), 0.09, ObjectShape::kCylinder, 0);
+  const std::vector<ObjectEstimate> others = {n};
+  EXPECT_FALSE(ChooseFrontGrasp(o, others, kTable, planner, kHome).ok);
+}
+
+TEST(ArmCollisionModel, ClosedPadsAreNarrowerThanOpenOnes) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const JointVector q{0.0, 1.2, 0.9, 0.6, 0.0};
+  // A small box at an open pad's outer tip corner (j5 frame: 51 mm along the stroke).
+  ArmWorld w;
+  const Eigen::Vector3d c = k.Frames(q).j5 * Eigen::Vector3d(0.011, 0.051, 0.080);
+  w.boxes.push_back({"box", c, {0.003, 0.003, 0.003}, 0.0});
+  w.floor_z = -1.0;
+  EXPECT_TRUE(planner.Collision(q, w).has_value());
+  w.gripper_closed = true;
+  EXPECT_FALSE(planner.Collision(q, w).has_value());
+}
+
+}  // namespace
+}  // namespace youbot::autonomy::manipulation
