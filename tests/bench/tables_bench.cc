@@ -2,10 +2,15 @@
 // default house and on generated houses (fixed seeds), scored against the scenario's tables.
 // Beside each detection figure, the same-run baseline is the map-only estimate: the best
 // Hough candidate of the explored map near each true table (no depth sensor).
-// Both GPS_ALWAYS and NONE (SLAM from wheel encoders and lidar); in NONE the tables are
-// scored in the map frame placed at the robot's true start pose, so the SLAM error at the
-// time of each look is part of the detection error. Beside it, the robot's position error
-// at the end of the mission.
+// Both GPS_ALWAYS and NONE (SLAM from wheel encoders and lidar). Scoring frame: in
+// GPS_ALWAYS the map frame is placed in the world where the GPS puts it. In NONE the tables
+// are scored as issue 4 defines the comparison: one rigid transform (Horn/Umeyama 2D,
+// tests/unit/localization/rigid_alignment_2d.h) is fit on the robot's trajectory (the
+// estimate in the map frame beside the true pose, once per second of sim time over the
+// whole run; the tables play no part in the fit) and the table centres go into the world
+// through it. The centre error through the map frame placed at the robot's true start pose
+// (no extra alignment) is a secondary row. Beside it, the robot's position error at the end
+// of the mission, after the same alignment.
 //
 // YOUBOT_TABLES_HOUSES (e.g. "default,4") and YOUBOT_TABLES_MODES ("gps,none") narrow the
 // run for diagnosis; the full suite is the default house and seeds 1..10 in both modes.
@@ -25,6 +30,7 @@
 #include "sim/world/world.h"
 #include "tests/bench/bench_table.h"
 #include "tests/bench/suites.h"
+#include "tests/unit/localization/rigid_alignment_2d.h"
 
 namespace youbot::bench {
 namespace {
@@ -36,7 +42,8 @@ const std::vector<uint32_t> kTableSeeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
 
 struct TableScore {
   bool found = false;
-  double center_error = 0.0;  // m
+  double center_error = 0.0;  // m, through the scoring frame
+  double raw_center_error = 0.0;  // m, through the map frame at the true start pose
   double radius_error = 0.0;  // m
   double hough_error = -1.0;  // m, map-only baseline (-1 = no candidate near)
   int truth = 0;              // 0 empty, 1 easy, 2 hard
@@ -51,7 +58,7 @@ struct HouseRun {
   double identify_time = 0.0;  // s of sim time
   std::vector<TableScore> tables;
   double wall = 0.0;
-  double position_error = 0.0;  // m, the pose estimate against the truth at the end
+  double position_error = 0.0;  // m, the pose estimate against the truth at the end, scoring frame
 };
 
 int KindIndex(autonomy::TableKind k) {
@@ -91,9 +98,15 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
   bool started = false, identifying = false;
   double identify_start = 0.0;
   std::vector<perception::TableCandidate> hough;
+  std::vector<Eigen::Vector2d> estimated, truth;  // the trajectory, once per second
+  int64_t ticks = 0;
   while (!world->diverged()) {
     const autonomy::SensorFrame& sensors = io.Tick();
     a.Observe(sensors);
+    if (ticks++ % 20 == 0) {
+      estimated.push_back(a.pose().pose.head<2>());
+      truth.push_back(world->Truth().robot_pose.head<2>());
+    }
     if (!started) {
       a.StartExplore({});
       started = true;
@@ -126,7 +139,11 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
     io.StepControlPeriod();
   }
   r.wall = std::chrono::duration<double>(Clock::now() - start).count();
-  const Eigen::Vector3d frame = a.map_in_world().value_or(scenario.robot_start);
+  const Eigen::Vector3d map_frame = a.map_in_world().value_or(scenario.robot_start);
+  estimated.push_back(a.pose().pose.head<2>());
+  truth.push_back(world->Truth().robot_pose.head<2>());
+  const Eigen::Vector3d frame =
+      mode == autonomy::LocalizationMode::kGpsAlways ? map_frame : test::AlignRigid2D(estimated, truth);
   r.position_error = (ToWorld(frame, a.pose().pose.head<2>()) - world->Truth().robot_pose.head<2>()).norm();
   for (const sim::Table& t : scenario.tables) {
     TableScore s;
@@ -138,6 +155,7 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
         best = d;
         s.found = true;
         s.center_error = d;
+        s.raw_center_error = (ToWorld(map_frame, f.center) - t.center).norm();
         s.radius_error = std::abs(f.radius - t.radius);
         s.predicted = KindIndex(f.kind);
         s.report = &f;
@@ -226,7 +244,7 @@ bool RunTables(const BenchOptions& options) {
   bool ok = true;
   for (const Mode& mode : modes) {
     int confusion[3][4] = {};
-    std::vector<double> center, radius, hough, per_table, pose_error, walls;
+    std::vector<double> center, raw_center, radius, hough, per_table, pose_error, walls;
     int found = 0, total = 0, right = 0, hough_found = 0, within = 0;
     for (const House& h : houses) {
       sim::Scenario scenario = h.scenario;
@@ -248,6 +266,7 @@ bool RunTables(const BenchOptions& options) {
         house_right += s.truth == s.predicted;
         within += s.truth == s.predicted && s.center_error < 0.05 && s.radius_error < 0.02;
         center.push_back(s.center_error);
+        raw_center.push_back(s.raw_center_error);
         radius.push_back(s.radius_error);
         house_center = std::max(house_center, s.center_error);
         house_radius = std::max(house_radius, s.radius_error);
@@ -270,6 +289,7 @@ bool RunTables(const BenchOptions& options) {
     table.Add("tables found (centre within 0.3 m)", found, "", "map-only Hough candidates", hough_found);
     table.Add("centre error p50", 1e3 * Quantile(center, 0.5), "mm", "Hough candidate", 1e3 * Quantile(hough, 0.5));
     table.Add("centre error max", 1e3 * max_of(center), "mm", "Hough candidate", 1e3 * max_of(hough));
+    table.Add("centre error p50 through the map frame, no alignment", 1e3 * Quantile(raw_center, 0.5), "mm");
     table.Add("radius error max", 1e3 * max_of(radius), "mm");
     table.Add("classified right", right, "", "tables", total);
     table.Add("right with centre < 5 cm and radius < 2 cm", within, "", "tables", total);

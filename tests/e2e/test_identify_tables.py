@@ -1,17 +1,22 @@
 """End-to-end IdentifyTables on the real youbot-server at --speed 0, through the Python
 client: reset a house in a localization mode, start IdentifyTables with explore_first,
-watch it to SUCCEEDED and score every table against GetGroundTruth: the nearest reported
-table (map frame, placed in the world with map_origin_in_world) has its centre within
-5 cm, its radius within 2 cm and the right kind (EMPTY, EASY, HARD).
+follow it to SUCCEEDED and score every table against GetGroundTruth: the nearest reported
+table has its centre within 5 cm, its radius within 2 cm and the right kind (EMPTY, EASY,
+HARD).
+
+Scoring frame: the tables are reported in the autonomy's map frame. In GPS_ALWAYS that
+frame is placed in the world with map_origin_in_world (the GPS defines it). In NONE and
+GPS_PERIODIC they are scored as issue 4 defines the comparison: GetGroundTruth is sampled
+along the whole mission (every ~0.1 s of wall time: the live estimate beside the true pose
+of the same instant), ONE rigid transform is fit on those trajectory samples (Horn/Umeyama
+2D, harness.TrajectoryScore; the tables play no part in the fit), and the table centres go
+into the world through it. The centre error through the reported map frame, no extra
+alignment, is printed beside it.
 
 The houses run here fit in about 4 minutes of wall time on a loaded 2-core machine
 (measured: 45 to 62 s per house in GPS_ALWAYS, 80 to 97 s in NONE); the tables bench
 (tests/bench, suite tables) runs the default house and seeds 1..10 in both modes.
 YOUBOT_E2E_TABLES_HOUSES overrides the GPS_ALWAYS list, e.g. "GPS_ALWAYS:default,NONE:4".
-
-In NONE every table is found and classified right, but the centres are off by 7 to 13 cm
-in the world because the SLAM map frame itself is (the robot's own position error at the
-end is of the same size); that bar is an expected failure until SLAM meets it.
 """
 
 from __future__ import annotations
@@ -21,10 +26,11 @@ import os
 import time
 import unittest
 
-from harness import Server
+from harness import Server, TrajectoryScore, apply_rigid_2d
 from youbot_client import Client, common_pb2, mission_pb2
 
 SUCCEEDED = mission_pb2.SUCCEEDED
+TERMINAL = (mission_pb2.SUCCEEDED, mission_pb2.FAILED, mission_pb2.CANCELED)
 
 # (mode, seed or None for the default house).
 HOUSES = (("GPS_ALWAYS", None), ("GPS_ALWAYS", 2), ("GPS_ALWAYS", 4))
@@ -32,6 +38,7 @@ SLAM_HOUSE = ("NONE", None)
 CENTRE_TOLERANCE = 0.05   # m
 RADIUS_TOLERANCE = 0.02   # m
 WATCH_TIMEOUT = 600.0     # s of wall time per house (explore and identify), a bound only
+POLL = 0.1                # s of wall time between trajectory samples
 
 
 def houses_from_env() -> tuple:
@@ -75,7 +82,17 @@ class IdentifyTablesE2E(unittest.TestCase):
         wall0 = time.monotonic()
         started = c.start_identify_tables(explore_first=True, request_id=f"identify-{time.monotonic_ns()}")
         self.assertEqual(started.kind, mission_pb2.IDENTIFY_TABLES)
-        final = c.watch(started.id, progress=False, timeout=WATCH_TIMEOUT)
+        score = TrajectoryScore()
+        final = started
+        while time.monotonic() - wall0 < WATCH_TIMEOUT:
+            score.add(c.ground_truth())
+            final = c.get_mission(started.id)
+            if final.state in TERMINAL:
+                break
+            time.sleep(POLL)
+        else:
+            c.cancel_mission(started.id)
+            self.fail(f"{label}: not finished after {WATCH_TIMEOUT:.0f} s of wall time")
         wall = time.monotonic() - wall0
         self.assertEqual(final.state, SUCCEEDED, f"{label}: mission ended {final.state} ({final.error}), "
                                                  f"phase {final.phase}")
@@ -84,22 +101,30 @@ class IdentifyTablesE2E(unittest.TestCase):
         self.assertEqual(len(listed), len(found), f"{label}: ListTables serves the mission's result")
 
         truth = c.ground_truth()
+        score.add(truth)
         self.assertEqual(len(truth.tables), 3)
         origin = truth.map_origin_in_world
+        frame = (origin.x, origin.y, origin.yaw)
+        if mode != "GPS_ALWAYS":
+            self.assertGreater(len(score), 20, f"{label}: trajectory samples")
+            frame = score.alignment()
         lines, failures = [], []
         for t in truth.tables:
             best, best_d = None, math.inf
             for f in found:
-                x, y = to_world(origin, f.x, f.y)
+                x, y = apply_rigid_2d(frame, f.x, f.y)
                 d = math.hypot(x - t.x, y - t.y)
                 if d < best_d:
                     best, best_d = f, d
             if best is None:
                 failures.append(f"{t.name}: no table reported")
                 continue
+            rx, ry = to_world(origin, best.x, best.y)
+            raw_d = math.hypot(rx - t.x, ry - t.y)
             kind, truth_kind = common_pb2.TableKind.Name(best.kind), common_pb2.TableKind.Name(t.kind)
             radius_error = abs(best.radius - t.radius)
-            lines.append(f"{t.name} {truth_kind}: centre error {1e3 * best_d:.1f} mm, radius error "
+            lines.append(f"{t.name} {truth_kind}: centre error {1e3 * best_d:.1f} mm "
+                         f"({1e3 * raw_d:.1f} through the map frame), radius error "
                          f"{1e3 * radius_error:.1f} mm, read {kind} ({best.confidence:.2f})")
             if best_d >= CENTRE_TOLERANCE:
                 failures.append(f"{t.name}: centre error {1e3 * best_d:.1f} mm")
@@ -108,7 +133,8 @@ class IdentifyTablesE2E(unittest.TestCase):
             if best.kind != t.kind:
                 failures.append(f"{t.name}: {truth_kind} read as {kind}")
         line = (f"identify {label}: {final.progress.elapsed:.0f} s sim ({wall:.0f} s wall), {len(found)} tables, "
-                f"final position error {1e3 * truth.position_error:.0f} mm; " + "; ".join(lines))
+                f"final position error {1e3 * score.aligned()[-1]:.0f} mm aligned, "
+                f"{1e3 * truth.position_error:.0f} mm through the map frame; " + "; ".join(lines))
         self.figures.append(line)
         print(line, flush=True)
         self.assertEqual(len(found), 3, line)
@@ -133,8 +159,11 @@ class IdentifyTablesE2E(unittest.TestCase):
 
     @unittest.expectedFailure
     def test_none_centres_within_5cm(self):
-        # Measured: 69 to 101 mm on the default house, with the robot's own position error
-        # 90 mm at the end (the SLAM map frame is off by as much).
+        # Measured after the trajectory alignment: 143 / 27 / 58 mm on the default house
+        # (119 / 121 / 24 mm through the map frame), with the robot's own position error
+        # 332 mm at the end: the estimate drifts during the identification drive, after
+        # the exploration that dominates the fit. The tables bench (NONE, default and seeds
+        # 1-5) has 11 of 18 within the bars after the alignment, centre p50 41 mm.
         line, failures = self.slam_house()
         self.assertEqual(failures, [], line)
 
