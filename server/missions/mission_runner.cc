@@ -2,10 +2,15 @@
 
 #include <algorithm>
 
+#include "server/autonomy/manipulation/grasp_planner.h"
+
 namespace youbot::server {
 namespace {
 // Progress-only changes wake watchers at most this often (wall time).
 constexpr auto kProgressNotifyPeriod = std::chrono::milliseconds(100);
+// A closed gripper with a wider finger gap than this holds something (the hold check's
+// lower bound, manipulation::IsHeld).
+const double kHeldGap = autonomy::manipulation::GraspOptions{}.closed_gap + 0.01;
 }  // namespace
 
 bool IsTerminal(v1::MissionState state) {
@@ -73,6 +78,11 @@ grpc::Status MissionRunner::Create(v1::MissionKind kind, const std::string& requ
   if (!active_.empty())
     return {grpc::StatusCode::ABORTED,
             "mission " + active_ + " is still running; wait for it or CancelMission first"};
+  if (kind == v1::TRANSFER_OBJECTS && holding_)
+    return {grpc::StatusCode::FAILED_PRECONDITION,
+            "the gripper still holds an object from a stopped mission (emergency stop or cancel); "
+            "a transfer would open the gripper and drop it: set it down with SetArmJoints and "
+            "SetGripper, or Reset"};
   auto record = std::make_unique<Record>();
   v1::Mission& m = record->mission;
   m.set_id("m" + std::to_string(next_id_++));
@@ -93,6 +103,15 @@ grpc::Status MissionRunner::Create(v1::MissionKind kind, const std::string& requ
 
 std::optional<autonomy::CommandFrame> MissionRunner::Tick(MissionContext& ctx) {
   std::lock_guard lock(mu_);
+  if (ctx.sim_time < last_tick_time_) mission_closed_gripper_ = false;  // a new world
+  last_tick_time_ = ctx.sim_time;
+  std::optional<autonomy::CommandFrame> command = TickLocked(ctx);
+  if (command && command->gripper_closed) mission_closed_gripper_ = *command->gripper_closed;
+  holding_ = mission_closed_gripper_ && ctx.sensors.arm.gripper_opening > kHeldGap;
+  return command;
+}
+
+std::optional<autonomy::CommandFrame> MissionRunner::TickLocked(MissionContext& ctx) {
   if (active_.empty()) return std::nullopt;
   Record* r = FindLocked(active_);
   if (r == nullptr || !r->task) {
@@ -194,6 +213,11 @@ void MissionRunner::EndActive(v1::MissionState state, const std::string& reason,
   r->mission.set_error(reason);
   r->mission.set_phase(state == v1::FAILED ? "failed" : "canceled");
   FinishLocked(*r, state, sim_time);
+}
+
+bool MissionRunner::holding_object() const {
+  std::lock_guard lock(mu_);
+  return holding_;
 }
 
 bool MissionRunner::has_active() const {

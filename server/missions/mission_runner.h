@@ -4,6 +4,15 @@
 // cancels and fails missions; any thread reads them, lists them and waits for changes.
 // States go QUEUED -> RUNNING -> SUCCEEDED | FAILED | CANCELED, with CANCELING between
 // RUNNING and CANCELED. A client's request_id makes a start idempotent.
+//
+// Held object: a mission that was stopped with an object in its closed gripper (an
+// e-stop while grasping or carrying, a cancel that stowed the object) leaves it there.
+// The runner tracks it from what RobotIO shows: the last gripper command a mission gave
+// was close, and the measured finger gap is wider than closed on nothing
+// (GraspOptions::closed_gap + 1 cm, the hold check's bound). While it holds one, a new
+// TransferObjects is refused with FAILED_PRECONDITION (its pick sequence opens the
+// gripper first and would drop the object). A new world (the sim clock going back, i.e.
+// a Reset) clears it.
 #ifndef YOUBOT_SERVER_MISSIONS_MISSION_RUNNER_H_
 #define YOUBOT_SERVER_MISSIONS_MISSION_RUNNER_H_
 
@@ -54,6 +63,8 @@ class MissionRunner {
                  autonomy::Autonomy* autonomy, double sim_time);
 
   // --- any thread ---
+  // True while the gripper holds an object a stopped mission left in it (see above).
+  bool holding_object() const;
   bool has_active() const;
   std::string active_id() const;
   grpc::Status Get(const std::string& id, v1::Mission* out) const;
@@ -79,6 +90,7 @@ class MissionRunner {
     bool started = false;
     Clock::time_point last_progress_notify{};
   };
+  std::optional<autonomy::CommandFrame> TickLocked(MissionContext& ctx);
   Record* FindLocked(const std::string& id);
   const Record* FindLocked(const std::string& id) const;
   void TouchLocked(Record& r);
@@ -95,6 +107,10 @@ class MissionRunner {
   uint64_t next_id_ = 1;
   uint64_t version_ = 0;
   bool closed_ = false;
+  // The held-object tracking (sim thread writes, under mu_).
+  bool mission_closed_gripper_ = false;  // the last gripper command of a mission was close
+  bool holding_ = false;
+  double last_tick_time_ = 0.0;  // sim time of the last Tick: a smaller one is a new world
 };
 
 }  // namespace youbot::server

@@ -10,8 +10,10 @@
 //
 // Dead man: a manual base velocity stops when no SetBaseVelocity arrived for 0.5 s of
 // WALL time (what a remote driver experiences, whatever the sim speed).
-// Emergency stop: zero base velocity, cancels the mission, rejects motion commands and
-// mission starts until ReleaseEmergencyStop; it survives Reset.
+// Emergency stop: zero base velocity, ends the mission CANCELED ("emergency stop: ...")
+// with no wind-down, the arm holding its last setpoint and the gripper its last command
+// (a gripped object stays gripped); rejects motion commands and mission starts until
+// ReleaseEmergencyStop; it survives Reset. (server/runtime/README.md)
 #ifndef YOUBOT_SERVER_RUNTIME_SIM_RUNNER_H_
 #define YOUBOT_SERVER_RUNTIME_SIM_RUNNER_H_
 

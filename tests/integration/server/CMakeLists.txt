@@ -44,3 +44,16 @@ target_compile_definitions(youbot_transfer_objects_integration_test PRIVATE
 gtest_discover_tests(youbot_transfer_objects_integration_test
   PROPERTIES TIMEOUT 1800 LABELS integration
   DISCOVERY_TIMEOUT 60)
+
+# E-stop mid-grasp on the default house (full-chain transfer, e-stop while grasping, checks
+# on the base, arm, gripper, ground truth and the latch, then a new transfer after release).
+add_executable(youbot_estop_integration_test test_server.cc estop_test.cc)
+target_link_libraries(youbot_estop_integration_test PRIVATE
+  youbot_server_app youbot_sim GTest::gtest GTest::gtest_main)
+target_compile_definitions(youbot_estop_integration_test PRIVATE
+  YOUBOT_TEST_SCENARIO="${PROJECT_SOURCE_DIR}/sim/scenarios/default_house.json"
+  YOUBOT_TEST_WEB_ROOT="${PROJECT_SOURCE_DIR}/web"
+  YOUBOT_TEST_PROTO_ROOT="${PROJECT_SOURCE_DIR}/proto")
+gtest_discover_tests(youbot_estop_integration_test
+  PROPERTIES TIMEOUT 1800 LABELS integration
+  DISCOVERY_TIMEOUT 60)
