@@ -78,6 +78,70 @@ double HalfExtent(const ObjectEstimate& o, double relative, double half) {
   return half * (std::fabs(std::cos(relative)) + std::fabs(std::sin(relative)));
 }
 
+// The end of a sweep: j1 backs off (clear of the robot, the table and the others), the
+// gripper rises lift_height straight up with the palm and links clear of the object where
+// it is predicted; fills `plan` with every pose and trajectory. False with `reason` else.
+bool FinishSweep(const ArmMotionPlanner& planner, const ArmWorld& world, const NudgeOptions& options,
+                 const TableEstimate& table, double sign, double sweep, double pitch, double offset, double z,
+                 const ObjectEstimate& expected, const PushedBox& at_end, const JointVector& q_above,
+                 const JointTrajectory& lowering, const JointVector& q_start, const JointVector& q_end,
+                 NudgePlan* plan, std::string* reason) {
+  JointVector q_back = q_end;
+  q_back[0] -= sign * options.back_off;
+  if (auto hit = planner.Collision(q_back, world)) {
+    *reason = "backing off hits the " + *hit;
+    return false;
+  }
+  const GripperPose back_pose = planner.kinematics().Forward(q_back);
+  const GripperPose lifted{back_pose.position + Eigen::Vector3d(0, 0, options.lift_height), back_pose.pitch,
+                           back_pose.roll};
+  const MotionResult lifting = planner.CartesianMove(q_back, lifted, world);
+  if (!lifting.ok) {
+    *reason = "lifting: " + lifting.error;
+    return false;
+  }
+  for (const JointVector& q : lifting.trajectory.points) {
+    if (!ClearOfPushed(planner, q, at_end, options.link_radius, options.palm_clearance)) {
+      *reason = "lifting: the palm or the arm would touch the object";
+      return false;
+    }
+  }
+  const MotionOptions& m = planner.options();
+  plan->ok = true;
+  plan->reason.clear();
+  plan->pitch = pitch;
+  plan->offset = offset;
+  plan->sweep = sweep;
+  plan->push_height = z;
+  plan->expected = expected;
+  plan->expected_distance = (expected.center.head<2>() - table.center).norm();
+  plan->q_above = q_above;
+  plan->q_start = q_start;
+  plan->q_end = q_end;
+  plan->q_back = q_back;
+  plan->q_lifted = lifting.trajectory.points.back();
+  plan->lowering = lowering;
+  plan->sweeping = TurnJ1(q_start, sweep, options.sweep_speed, m);
+  plan->backing = TurnJ1(q_end, -sign * options.back_off, options.sweep_speed, m);
+  plan->lifting = lifting.trajectory;
+  return true;
+}
+
+// Front-on dock bearings nearest `own` first, `search` either side in `step`s: the first
+// plan that works, else the one from `own`.
+template <typename PlanAt>
+NudgePlan SearchBearings(double own, double search, double step, PlanAt plan_at) {
+  const int n = static_cast<int>(std::floor(search / step + 1e-9));
+  NudgePlan first;
+  for (int i = 0; i <= 2 * n; ++i) {
+    const int k = (i + 1) / 2 * (i % 2 == 1 ? 1 : -1);
+    NudgePlan plan = plan_at(WrapAngle(own + k * step));
+    if (plan.ok) return plan;
+    if (i == 0) first = std::move(plan);
+  }
+  return first;
+}
+
 }  // namespace
 
 Eigen::Vector3d NudgeDockPose(const TableEstimate& table, double bearing, const NudgeOptions& options) {
@@ -96,7 +160,6 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
     return plan;
   }
   const ArmKinematics& k = planner.kinematics();
-  const MotionOptions& m = planner.options();
   const Eigen::Vector2d j1(k.geometry().j1[0], k.geometry().j1[1]);
   const Eigen::Vector3d o3 = MapToBase(base_pose, object.center);
   const Eigen::Vector2d rel = o3.head<2>() - j1;
@@ -227,7 +290,6 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
         if (!approach) continue;
         const JointVector q_above = approach->first;
         const MotionResult& lowering = approach->second;
-        bool clear = true;
         const JointVector q_start = lowering.trajectory.points.back();
         JointVector q_end = q_start;
         q_end[0] += sweep;
@@ -253,46 +315,10 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
           reason = sweep_reason;
           continue;
         }
-        JointVector q_back = q_end;
-        q_back[0] -= sign * options.back_off;
-        const PushedBox at_end = pushed_box(expected);
-        if (auto hit = planner.Collision(q_back, world)) {
-          reason = "backing off hits the " + *hit;
-          continue;
+        if (FinishSweep(planner, world, options, table, sign, sweep, pitch, offset, z, expected, pushed_box(expected),
+                        q_above, lowering.trajectory, q_start, q_end, &plan, &reason)) {
+          return plan;
         }
-        const GripperPose back_pose = k.Forward(q_back);
-        const GripperPose lifted{back_pose.position + Eigen::Vector3d(0, 0, options.lift_height), back_pose.pitch,
-                                 back_pose.roll};
-        const MotionResult lifting = planner.CartesianMove(q_back, lifted, world);
-        if (!lifting.ok) {
-          reason = "lifting: " + lifting.error;
-          continue;
-        }
-        for (const JointVector& q : lifting.trajectory.points) {
-          clear = clear && ClearOfPushed(planner, q, at_end, options.link_radius, options.palm_clearance);
-        }
-        if (!clear) {
-          reason = "lifting: the palm or the arm would touch the object";
-          continue;
-        }
-        plan.ok = true;
-        plan.reason.clear();
-        plan.pitch = pitch;
-        plan.offset = offset;
-        plan.sweep = sweep;
-        plan.push_height = z;
-        plan.expected = expected;
-        plan.expected_distance = (expected.center.head<2>() - table.center).norm();
-        plan.q_above = q_above;
-        plan.q_start = q_start;
-        plan.q_end = q_end;
-        plan.q_back = q_back;
-        plan.q_lifted = lifting.trajectory.points.back();
-        plan.lowering = lowering.trajectory;
-        plan.sweeping = TurnJ1(q_start, sweep, options.sweep_speed, m);
-        plan.backing = TurnJ1(q_end, -sign * options.back_off, options.sweep_speed, m);
-        plan.lifting = lifting.trajectory;
-        return plan;
       }
     }
   }
@@ -305,17 +331,10 @@ NudgePlan ChooseNudge(const ObjectEstimate& object, std::span<const ObjectEstima
                       const GraspOptions& grasp, const DockOptions& dock) {
   const Eigen::Vector2d d = object.center.head<2>() - table.center;
   const double own = std::atan2(d.y(), d.x());
-  const int n = static_cast<int>(std::floor(options.bearing_search / options.bearing_step + 1e-9));
-  NudgePlan first;
-  for (int i = 0; i <= 2 * n; ++i) {
-    const int step = (i + 1) / 2 * (i % 2 == 1 ? 1 : -1);
-    const double bearing = WrapAngle(own + step * options.bearing_step);
-    NudgePlan plan = PlanNudge(object, others, table, NudgeDockPose(table, bearing, options), planner, current,
-                               options, grasp, dock);
-    if (plan.ok) return plan;
-    if (i == 0) first = std::move(plan);
-  }
-  return first;
+  return SearchBearings(own, options.bearing_search, options.bearing_step, [&](double bearing) {
+    return PlanNudge(object, others, table, NudgeDockPose(table, bearing, options), planner, current, options, grasp,
+                     dock);
+  });
 }
 
 void AddObjectBoxes(std::span<const ObjectEstimate> objects, const TableEstimate& table,
@@ -426,7 +445,6 @@ NudgePlan PlanPush(const ObjectEstimate& object, std::span<const ObjectEstimate>
     return plan;
   }
   const ArmKinematics& k = planner.kinematics();
-  const MotionOptions& m = planner.options();
   const Eigen::Vector2d j1(k.geometry().j1[0], k.geometry().j1[1]);
   const Eigen::Vector2d j1_map = BaseToMap(base_pose, {j1.x(), j1.y(), 0}).head<2>();
   const Eigen::Vector3d o3 = MapToBase(base_pose, object.center);
@@ -563,49 +581,10 @@ NudgePlan PlanPush(const ObjectEstimate& object, std::span<const ObjectEstimate>
           reason = sweep_reason;
           continue;
         }
-        JointVector q_back = q_end;
-        q_back[0] -= sign * options.back_off;
-        const PushedBox at_end = pushed_box(expected);
-        ArmWorld with_end = world;
-        with_end.boxes.push_back({"pushed object", at_end.center, at_end.half, at_end.yaw});
-        if (auto hit = planner.Collision(q_back, world)) {
-          reason = "backing off hits the " + *hit;
-          continue;
+        if (FinishSweep(planner, world, options, table, sign, sweep, pitch, offset, z, expected, pushed_box(expected),
+                        approach->first, approach->second.trajectory, q_start, q_end, &plan, &reason)) {
+          return plan;
         }
-        const GripperPose back_pose = k.Forward(q_back);
-        const GripperPose lifted{back_pose.position + Eigen::Vector3d(0, 0, options.lift_height), back_pose.pitch,
-                                 back_pose.roll};
-        const MotionResult lifting = planner.CartesianMove(q_back, lifted, world);
-        if (!lifting.ok) {
-          reason = "lifting: " + lifting.error;
-          continue;
-        }
-        bool clear = true;
-        for (const JointVector& q : lifting.trajectory.points) {
-          clear = clear && ClearOfPushed(planner, q, at_end, options.link_radius, options.palm_clearance);
-        }
-        if (!clear) {
-          reason = "lifting: the palm or the arm would touch the object";
-          continue;
-        }
-        plan.ok = true;
-        plan.reason.clear();
-        plan.pitch = pitch;
-        plan.offset = offset;
-        plan.sweep = sweep;
-        plan.push_height = z;
-        plan.expected = expected;
-        plan.expected_distance = (expected.center.head<2>() - table.center).norm();
-        plan.q_above = approach->first;
-        plan.q_start = q_start;
-        plan.q_end = q_end;
-        plan.q_back = q_back;
-        plan.q_lifted = lifting.trajectory.points.back();
-        plan.lowering = approach->second.trajectory;
-        plan.sweeping = TurnJ1(q_start, sweep, options.sweep_speed, m);
-        plan.backing = TurnJ1(q_end, -sign * options.back_off, options.sweep_speed, m);
-        plan.lifting = lifting.trajectory;
-        return plan;
       }
     }
   }
@@ -618,17 +597,10 @@ NudgePlan ChoosePush(const ObjectEstimate& object, std::span<const ObjectEstimat
                      const NudgeOptions& options, const GraspOptions& grasp, const DockOptions& dock) {
   const Eigen::Vector2d d = object.center.head<2>() - table.center;
   const double own = std::atan2(d.y(), d.x());
-  const int n = static_cast<int>(std::floor(options.bearing_search / push.graspable_step + 1e-9));
-  NudgePlan first;
-  for (int i = 0; i <= 2 * n; ++i) {
-    const int step = (i + 1) / 2 * (i % 2 == 1 ? 1 : -1);
-    const double bearing = WrapAngle(own + step * push.graspable_step);
-    NudgePlan plan = PlanPush(object, others, table, NudgeDockPose(table, bearing, options), planner, current, push,
-                              options, grasp, dock);
-    if (plan.ok) return plan;
-    if (i == 0) first = std::move(plan);
-  }
-  return first;
+  return SearchBearings(own, options.bearing_search, push.graspable_step, [&](double bearing) {
+    return PlanPush(object, others, table, NudgeDockPose(table, bearing, options), planner, current, push, options,
+                    grasp, dock);
+  });
 }
 
 std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to_above) {
