@@ -299,20 +299,29 @@ void TransferObjectsBehavior::NextItem() {
 
 bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
                                        std::span<const perception::ObjectEstimate> others) {
-  if (options_.max_nudges <= 0 || object.posture != perception::ObjectPosture::kStanding) return false;
   const int done = static_cast<int>(std::count_if(nudged_.begin(), nudged_.end(), [&](const Eigen::Vector3d& p) {
     return (p.head<2>() - object.center.head<2>()).norm() < 0.06;
   }));
-  if (done >= options_.max_nudges) {
+  manipulation::NudgePlan plan;
+  if (options_.max_nudges > 0 && object.posture == perception::ObjectPosture::kStanding &&
+      done < options_.max_nudges) {
+    plan = manipulation::ChooseNudge(object, others, source_, planner_, input.sensors->arm.joints, options_.nudge,
+                                     options_.grasp, options_.dock);
+    if (!plan.ok) last_error_ = "no nudge: " + plan.reason;
+  } else if (done >= options_.max_nudges && options_.max_nudges > 0) {
     last_error_ = "still out of reach after a nudge";
-    return false;
   }
-  const manipulation::NudgePlan plan = manipulation::ChooseNudge(
-      object, others, source_, planner_, input.sensors->arm.joints, options_.nudge, options_.grasp, options_.dock);
-  if (!plan.ok) {
-    last_error_ = "no nudge: " + plan.reason;
-    return false;
+  if (!plan.ok && pushes_ < options_.max_pushes) {
+    // Packed in (or lying): a closed-gripper push out of the cluster.
+    plan = manipulation::ChoosePush(object, others, source_, planner_, input.sensors->arm.joints, options_.push,
+                                    options_.nudge, options_.grasp, options_.dock);
+    if (!plan.ok) {
+      last_error_ += (last_error_.empty() ? "" : "; ") + std::string("no push: ") + plan.reason;
+    } else {
+      ++pushes_;
+    }
   }
+  if (!plan.ok) return false;
   nudge_ = plan;
   nudge_object_ = object;
   nudge_others_.assign(others.begin(), others.end());
@@ -347,8 +356,12 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
     return;
   }
   // At the nudge dock: re-plan from the pose reached.
-  manipulation::NudgePlan plan = manipulation::PlanNudge(nudge_object_, nudge_others_, source_, input.pose, planner_,
-                                                         joints, options_.nudge, options_.grasp, options_.dock);
+  manipulation::NudgePlan plan =
+      nudge_.closed_gripper
+          ? manipulation::PlanPush(nudge_object_, nudge_others_, source_, input.pose, planner_, joints, options_.push,
+                                   options_.nudge, options_.grasp, options_.dock)
+          : manipulation::PlanNudge(nudge_object_, nudge_others_, source_, input.pose, planner_, joints,
+                                    options_.nudge, options_.grasp, options_.dock);
   manipulation::MotionResult to_above;
   if (plan.ok) {
     to_above = planner_.JointMove(joints, plan.q_above, WorldAt(input.pose, source_, nudge_others_));
@@ -485,7 +498,14 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
         continue;
       }
     } else if (!choice->graspable) {
-      FailItem("not graspable: " + choice->reason);
+      // Packed in: push it (or a nudge) out of the cluster before giving up.
+      std::vector<perception::ObjectEstimate> others;
+      for (size_t i = 0; i < objects.size(); ++i) {
+        if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
+      }
+      last_error_.clear();
+      if (TryNudge(input, object, others)) return;
+      FailItem("not graspable: " + choice->reason + (last_error_.empty() ? "" : "; " + last_error_));
       continue;
     }
     const double wanted = WrapAngle(choice_bearing + retry_offset_);
@@ -523,6 +543,7 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
       return;
     }
     grasp_ = g;
+    grasp_lying_ = object.posture == perception::ObjectPosture::kLying;
     source_bearing_ = bearing_;
     StartArm(ArmTask::kPick, manipulation::PickSteps(g, to_pre.trajectory));
     return;
@@ -551,8 +572,11 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
   for (int i = 0; i < options_.max_place_spots; ++i) {
     const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, options_.placement);
     if (!spot) break;
+    // A lying object cannot be stood up (manipulation README): set down as it was picked.
     manipulation::PlacePlan p =
-        manipulation::PlanPlace(grasp_, *spot, input.pose, target_, planner_, joints, options_.grasp);
+        grasp_lying_ ? manipulation::PlanPlaceAsGrasped(grasp_, *spot, input.pose, target_, planner_, joints,
+                                                        options_.grasp)
+                     : manipulation::PlanPlace(grasp_, *spot, input.pose, target_, planner_, joints, options_.grasp);
     if (p.ok && TrajectoryClear(p.lowering, objects_world) && TrajectoryClear(p.retreating, objects_world)) {
       const auto to_above = planner_.JointMove(joints, p.q_above, objects_world, grasp_.held);
       const JointVector up = {p.q_retreat[0], 0.0, 0.0, 0.0, 0.0};
@@ -582,19 +606,23 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
 }
 
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
-  bool standing = false;
+  bool standing = false, there = false;
   for (const perception::ObjectEstimate& o : a.objects) {
-    if ((o.center.head<2>() - spot_).norm() < options_.verify_distance &&
-        o.posture == perception::ObjectPosture::kStanding) {
-      standing = true;
+    if ((o.center.head<2>() - spot_).norm() < options_.verify_distance) {
+      there = true;
+      standing = standing || o.posture == perception::ObjectPosture::kStanding;
     }
   }
   placed_.push_back(spot_);
   ObjectTransferReport r;
   r.index = static_cast<int>(reports_.size()) + 1;
-  r.moved = standing;
+  r.moved = standing || (grasp_lying_ && there);
   r.attempts = attempts_;
-  if (!standing) r.reason = "released, but the scan does not show it standing at its spot";
+  if (!r.moved) {
+    r.reason = "released, but the scan does not show it standing at its spot";
+  } else if (!standing) {
+    r.reason = "set down lying (picked lying; standing it up is not done yet)";
+  }
   reports_.push_back(r);
   NextItem();
   place_redocks_ = 0;

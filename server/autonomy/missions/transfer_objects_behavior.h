@@ -100,6 +100,10 @@ struct TransferObjectsOptions {
   manipulation::ArmSequenceOptions sequence;
   manipulation::NudgeOptions nudge;
   int max_nudges = 1;             // per object; 0 disables nudging
+  // Pushes (closed-gripper sweeps out of a packed cluster, nudge_planner.h PlanPush) per
+  // transfer, tried when no grasp and no nudge is found; 0 disables them.
+  manipulation::PushOptions push;
+  int max_pushes = 8;
   double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
   std::vector<double> staging_offsets = {0.35, 0.25, 0.45, 0.55};  // tried in order
   int staging_bearings = 8;       // other bearings tried each side, 0.2 rad apart
@@ -139,6 +143,7 @@ struct TransferObjectsOptions {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
                                                 docking_safety, dock_control, grasp, stow, placement, sequence, nudge, max_nudges,
+                                                push, max_pushes,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
                                                 pan_tolerance, pan_timeout, depth_timeout, settle_speed,
@@ -198,10 +203,8 @@ class TransferObjectsBehavior {
   void StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task);
   void FailItem(const std::string& reason);
   void NextItem();
-  // A hook for pushing an object that no dock can reach outwards (returns false: no nudge
-  // primitive yet).
-  // Starts a nudge of `object` when one is feasible (false otherwise, with the reason in
-  // last_error_).
+  // Starts a nudge of `object` when one is feasible, else a push out of its cluster (false
+  // when neither is, with the reason in last_error_).
   bool TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
                 std::span<const perception::ObjectEstimate> others);
   void StartWaypoints(std::vector<Eigen::Vector3d> waypoints, AfterWaypoints after, const TransferTickInput& input);
@@ -277,6 +280,8 @@ class TransferObjectsBehavior {
   perception::ObjectEstimate nudge_object_;
   std::vector<perception::ObjectEstimate> nudge_others_;
   std::vector<Eigen::Vector3d> nudged_;  // predicted positions of nudged objects
+  int pushes_ = 0;                       // pushes started in this transfer
+  bool grasp_lying_ = false;             // the held object was picked lying (set down lying)
   bool confirming_ = false;  // the empty-table check from farther out is running
   bool confirmed_ = false;
   // Cancel.

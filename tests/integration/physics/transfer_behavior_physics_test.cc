@@ -30,6 +30,7 @@ struct Outcome {
   std::string failure;
   int source_objects = 0;
   int on_target_standing = 0;
+  int on_target = 0;  // any posture
   int on_floor = 0;
   int still_on_source = 0;
   int reported_moved = 0;
@@ -39,7 +40,7 @@ struct Outcome {
   std::string error;
 };
 
-Outcome RunTransfer(sim::Scenario scenario, double transfer_limit) {
+Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKind source = sim::TableKind::kEasy) {
   Outcome out;
   scenario.localization = sim::LocalizationMode::kGpsAlways;
   std::string error;
@@ -50,7 +51,7 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit) {
   }
   std::string source_name, target_name;
   for (const sim::Table& t : scenario.tables) {
-    if (t.kind == sim::TableKind::kEasy) source_name = t.name;
+    if (t.kind == source) source_name = t.name;
     if (t.kind == sim::TableKind::kEmpty) target_name = t.name;
   }
   sim::SimRobotIO io(*world);
@@ -94,11 +95,13 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit) {
         out.identify_time = elapsed;
         autonomy::TransferRequest request;
         for (const autonomy::TableReport& t : a.tables()) {
-          if (t.kind == autonomy::TableKind::kEasy) request.source_table_id = t.id;
+          const autonomy::TableKind wanted =
+              source == sim::TableKind::kHard ? autonomy::TableKind::kHard : autonomy::TableKind::kEasy;
+          if (t.kind == wanted) request.source_table_id = t.id;
           if (t.kind == autonomy::TableKind::kEmpty) request.target_table_id = t.id;
         }
         if (request.source_table_id.empty() || request.target_table_id.empty()) {
-          out.failure = "identification found no easy or no empty table";
+          out.failure = "identification found no source or no empty table";
           return out;
         }
         a.StartTransferObjects(request);
@@ -133,6 +136,7 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit) {
       std::printf("  %-10s on '%s' tilt %.1f deg%s\n", t.name.c_str(), t.on_table.c_str(), t.tilt * 180 / kPi,
                   t.on_floor ? " ON THE FLOOR" : "");
       if (t.on_table == target_name && t.tilt < 10 * kPi / 180) ++out.on_target_standing;
+      if (t.on_table == target_name) ++out.on_target;
       if (t.on_table == source_name) ++out.still_on_source;
     }
   }
@@ -142,9 +146,9 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit) {
 
 void Print(const char* house, const Outcome& o) {
   std::printf("%s: explore %.1f s, identify %.1f s, transfer %.1f s of sim time; %d of %d objects on the target "
-              "standing, %d still on the source, %d on the floor; reported moved %d\n",
+              "standing (%d in any posture), %d still on the source, %d on the floor; reported moved %d\n",
               house, o.explore_time, o.identify_time, o.transfer_time, o.on_target_standing, o.source_objects,
-              o.still_on_source, o.on_floor, o.reported_moved);
+              o.on_target, o.still_on_source, o.on_floor, o.reported_moved);
   for (const auto& r : o.reports) {
     std::printf("  object %d: %s after %d attempt(s)%s%s\n", r.index, r.moved ? "moved" : "not moved", r.attempts,
                 r.reason.empty() ? "" : ": ", r.reason.c_str());
@@ -183,6 +187,35 @@ TEST(TransferBehaviorPhysicsTest, GeneratedHousesFromTheEnvironment) {
     Print(("seed " + std::to_string(seed)).c_str(), o);
     EXPECT_EQ(o.on_floor, 0) << "seed " << seed;
     EXPECT_EQ(o.reported_moved, o.on_target_standing) << "seed " << seed;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+}
+
+// The hard table, when YOUBOT_TRANSFER_HARD lists houses ("default" and/or seeds, e.g.
+// "default,1,2"); a figure run (issue 6 asks for >= 80 % moved): none on the floor, and
+// every object reported moved is on the target.
+TEST(TransferBehaviorPhysicsTest, HardTablesFromTheEnvironment) {
+  const char* houses = std::getenv("YOUBOT_TRANSFER_HARD");
+  if (houses == nullptr || *houses == '\0') GTEST_SKIP() << "set YOUBOT_TRANSFER_HARD=default,1,2 to run";
+  std::string list = houses;
+  size_t start = 0;
+  while (start < list.size()) {
+    const size_t end = list.find(',', start);
+    const std::string house = list.substr(start, end - start);
+    sim::Scenario scenario;
+    if (house == "default") {
+      const sim::ScenarioResult r = sim::LoadScenarioFile(sim::DefaultScenarioPath());
+      ASSERT_TRUE(r.scenario) << r.error;
+      scenario = *r.scenario;
+    } else {
+      scenario = sim::GenerateHouse(static_cast<uint32_t>(std::stoul(house)));
+    }
+    const Outcome o = RunTransfer(scenario, 1500.0, sim::TableKind::kHard);
+    ASSERT_TRUE(o.ran) << house << ": " << o.failure;
+    Print(("hard table, " + house).c_str(), o);
+    EXPECT_EQ(o.on_floor, 0) << house;
+    EXPECT_LE(o.reported_moved, o.on_target) << house;
     if (end == std::string::npos) break;
     start = end + 1;
   }
