@@ -4,6 +4,7 @@
 // (PlanPlaceAsGrasped) for lying objects, and the closed pads in the arm's collision model.
 #include <cmath>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -11,6 +12,7 @@
 #include "server/autonomy/manipulation/grasp_planner.h"
 #include "server/autonomy/manipulation/nudge_planner.h"
 #include "server/autonomy/perception/object_estimator.h"
+#include "server/autonomy/perception/options_json.h"
 
 namespace youbot::autonomy::manipulation {
 namespace {
@@ -148,6 +150,18 @@ TEST(ArmCollisionModel, ClosedPadsAreNarrowerThanOpenOnes) {
   EXPECT_TRUE(planner.Collision(q, w).has_value());
   w.gripper_closed = true;
   EXPECT_FALSE(planner.Collision(q, w).has_value());
+}
+
+TEST(PushOptionsJson, ReadsFieldsKeepsDefaultsAndRejectsUnknownKeys) {
+  PushOptions o;
+  std::string error;
+  ASSERT_TRUE(LoadOptions(nlohmann::json::parse(R"({"max_sweep": 0.5, "max_roll_angle": 0.3})"), &o, &error))
+      << error;
+  EXPECT_DOUBLE_EQ(o.max_sweep, 0.5);
+  EXPECT_DOUBLE_EQ(o.max_roll_angle, 0.3);
+  EXPECT_DOUBLE_EQ(o.free_clearance, PushOptions{}.free_clearance);
+  EXPECT_FALSE(LoadOptions(nlohmann::json::parse(R"({"max_swep": 0.5})"), &o, &error));
+  EXPECT_NE(error.find("max_swep"), std::string::npos);
 }
 
 }  // namespace
