@@ -1,7 +1,9 @@
 // The default house's hard table, object by object: what the planner can do (RankObjects:
 // graspable from its side-on dock, or why not; for standing objects out of reach, a nudge),
-// and then, through SimRobotIO after a base teleport (estimates from the true poses, as in
-// the other physics tests), the picks and nudges it plans. Nothing may end on the floor.
+// and then, through SimRobotIO after base teleports (estimates from the true poses, as in
+// the other physics tests), the cluster broken up: pushes (ChoosePush) and picks from
+// side-on or front-on docks, each object set down apart on the same table. Nothing may end
+// on the floor.
 #include <algorithm>
 #include <cmath>
 #include <optional>
