@@ -57,8 +57,12 @@ TEST_F(HardTablePhysicsTest, ReportsPerObjectAndRunsWhatIsPlanned) {
                 c.clearance * 1e3, c.graspable ? "graspable" : "not graspable: ", c.reason.c_str(), nudge.c_str());
     graspable += c.graspable;
     // Every refusal says why; tilted objects are never given a grasp.
-    if (!c.graspable) EXPECT_FALSE(c.reason.empty()) << t.name;
-    if (e.posture == perception::ObjectPosture::kTilted) EXPECT_FALSE(c.graspable) << t.name;
+    if (!c.graspable) {
+      EXPECT_FALSE(c.reason.empty()) << t.name;
+    }
+    if (e.posture == perception::ObjectPosture::kTilted) {
+      EXPECT_FALSE(c.graspable) << t.name;
+    }
     // The cluster is packed: the clearances come from the footprints (a lying object's runs
     // along its axis; the fixture once left them empty and gave the pink box 36 mm).
     EXPECT_LT(c.clearance, 0.015) << t.name;
