@@ -66,11 +66,13 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   }
 
   if (options_.loop_closure_enabled) {
+    std::vector<Search> own;
     for (int s = 0; s < static_cast<int>(submaps_.size()); ++s) {
       if (submaps_[s].finished && (node_id < submaps_[s].first_node || node_id > submaps_[s].last_node)) {
-        pending_.push_back({node_id, s});
+        own.push_back({node_id, s});
       }
     }
+    pending_.insert(options_.new_node_searches_first ? pending_.begin() : pending_.end(), own.begin(), own.end());
     for (const int s : newly_finished) {
       for (int n = 0; n < node_id; ++n) {
         if (n < submaps_[s].first_node || n > submaps_[s].last_node) pending_.push_back({n, s});

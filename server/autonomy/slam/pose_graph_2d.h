@@ -43,6 +43,10 @@ struct PoseGraphOptions {
   bool optimize_on_position_prior = true;
   // Queued loop-closure searches run per added node (0 = all, at once).
   int max_searches_per_node = 4;
+  // The new node's own searches (against the finished submaps) go to the front of the
+  // queue instead of behind the backlog (old nodes against a just-finished submap, a few
+  // hundred at a time), so a revisit closes while the robot is there.
+  bool new_node_searches_first = false;
   ConstraintBuilderOptions constraint_builder;
   LoopClosureGateOptions loop_closure_gate;
   OptimizationOptions optimization;
