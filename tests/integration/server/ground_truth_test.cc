@@ -23,7 +23,8 @@ TEST_F(ServerTest, GroundTruthErrorIsTheEstimateAgainstTheTruthOfTheSameInstant)
   req.mutable_velocity()->set_forward(0.3);   // a circle of 0.25 m radius around the start
   req.mutable_velocity()->set_yaw_rate(1.2);
   int samples = 0;
-  int moving_samples = 0;
+  double turned = 0.0;    // rad, while sampled (robot_pose changes once per tick)
+  double sampled_time = 0.0;  // s of sim time
   double max_position_error = 0.0;
   double max_heading_error = 0.0;
   double max_pair_error = 0.0;
@@ -37,10 +38,11 @@ TEST_F(ServerTest, GroundTruthErrorIsTheEstimateAgainstTheTruthOfTheSameInstant)
       const v1::GroundTruth t = Truth();
       ++samples;
       const double dt = t.sim_time() - previous.sim_time();
-      if (dt > 1e-6 && std::abs(Wrap(t.robot_pose().yaw() - previous.robot_pose().yaw())) / dt > 0.6)
-        ++moving_samples;
+      const double dyaw = Wrap(t.robot_pose().yaw() - previous.robot_pose().yaw());
       previous = t;
       if (i < 5) continue;  // accelerating
+      turned += dyaw;
+      sampled_time += dt;
       max_position_error = std::max(max_position_error, t.position_error());
       max_heading_error = std::max(max_heading_error, t.heading_error());
       // robot_pose is the truth of the estimate's instant too: the estimate carried into
@@ -59,7 +61,8 @@ TEST_F(ServerTest, GroundTruthErrorIsTheEstimateAgainstTheTruthOfTheSameInstant)
                            after.robot_pose().y() - before.robot_pose().y()),
             0.3)
       << "the robot did not move";
-  EXPECT_GT(moving_samples, samples / 2) << "the robot was not turning while sampled";
+  ASSERT_GT(sampled_time, 0.5);
+  EXPECT_GT(std::abs(turned) / sampled_time, 0.8) << "the robot was not turning while sampled";
   EXPECT_LT(max_position_error, 0.002) << "over " << samples << " samples";
   EXPECT_LT(max_heading_error, 0.002) << "over " << samples << " samples";
   EXPECT_LT(max_pair_error, 0.002);
