@@ -107,6 +107,21 @@ TEST(Slam2D, MapsTheSyntheticRoomFarBetterThanOdometry) {
   EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
 }
 
+// pose_graph.new_node_searches_first (off by default; measured worse on the synthetic
+// houses of tests/unit/localization, see the README) reorders the searches only: the
+// two-lap run still closes loops and stays far better than odometry with it on.
+TEST(Slam2D, NewNodeSearchesFirstStillClosesTheLoops) {
+  SlamOptions options = SyntheticOptions();
+  options.pose_graph.new_node_searches_first = true;
+  EXPECT_TRUE(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"new_node_searches_first": true}})"))
+                  .pose_graph.new_node_searches_first);
+  const SyntheticRun run = RunSynthetic(options, 1);
+  std::printf("synthetic, new node first: SLAM mean %.4f m (max %.4f), odometry mean %.4f m, %d loop closures\n",
+              run.slam_mean_error, run.slam_max_error, run.odometry_mean_error, run.loop_closures);
+  EXPECT_GT(run.loop_closures, 10);
+  EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
+}
+
 TEST(SlamOptions, JsonRoundTripOverridesAndErrors) {
   SlamOptions defaults;
   const nlohmann::json j = SlamOptionsToJson(defaults);
