@@ -30,3 +30,12 @@ target_link_libraries(youbot_bench PRIVATE youbot_autonomy)
 # easy table) in the MuJoCo world, scored against the simulator's ground truth.
 target_sources(youbot_bench PRIVATE transfer_bench.cc)
 target_link_libraries(youbot_bench PRIVATE youbot_autonomy)
+
+# youbot_bench_viewers (dashboard_viewers.cc): the dashboard suite's WebSocket viewers in a
+# process of their own at nice 19, so the suite measures the server's cost, not theirs.
+add_executable(youbot_bench_viewers dashboard_viewers.cc)
+target_include_directories(youbot_bench_viewers PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(youbot_bench_viewers PRIVATE youbot_proto Boost::boost Threads::Threads)
+add_dependencies(youbot_bench youbot_bench_viewers)
+target_compile_definitions(youbot_bench PRIVATE
+  YOUBOT_BENCH_VIEWERS="$<TARGET_FILE:youbot_bench_viewers>")

@@ -1,58 +1,52 @@
-// Dashboard: what WebSocket viewers cost the sim and what one viewer gets. The whole
+// Dashboard: what WebSocket viewers cost the server and what one viewer gets. The whole
 // server runs in-process at speed 0 (as fast as possible) exploring the default house;
 // phases with 0, 1, 10 and 50 viewers connected are interleaved over several rounds, in
 // a rotated order each round, so load drifting on a shared machine hits every count
 // alike. Each count's real-time factor is reported as the median of its ratio to the
-// 0-viewer phase of the same round. Viewer 0 parses every frame (rate, latency, what
-// full grids would have cost); the others only count bytes.
+// 0-viewer phase of the same round.
 //
-// CPU: the gateway's io thread (named "yb-dashboard" by the server) and the test viewers'
-// thread are read from /proc/self/task/*/stat per phase; what the rest of the process used
-// (the sim thread and the autonomy, the gRPC threads idle) is divided by the sim time it
-// advanced: CPU per sim second, which load from other processes does not change the way it
-// changes the real-time factor.
+// The viewers run in a process of their own (youbot_bench_viewers, dashboard_viewers.cc)
+// at nice 19, in a session (autogroup) of their own: they stand for browsers on other
+// machines, so their CPU must not be counted as the server's nor come out of the server
+// process's scheduling share. Viewer 0 parses every frame
+// (rate, latency, what full grids would have cost); the others only count bytes.
+//
+// CPU, per phase: the server process's CPU time (sim thread, autonomy, gateway, gRPC; the
+// bench's own main thread only sleeps) divided by the sim time it advanced: CPU per sim
+// second, which load from other processes does not change the way it changes the
+// real-time factor. Beside it the gateway io thread (named "yb-dashboard" by the server,
+// read from /proc/self/task/*/stat) and the viewer process's CPU, as shares of one core.
 //
 // Latency is publish_wall_time (stamped when the gateway takes a snapshot from the Hub,
 // within one 5 ms poll of the sim publishing it) to the moment the viewer has read the
 // frame, both on this host's clock.
-#include <atomic>
+#include <dirent.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
-#include <dirent.h>
 #include <fstream>
+#include <map>
 #include <memory>
-#include <pthread.h>
 #include <sstream>
-#include <unistd.h>
-#include <mutex>
 #include <string>
 #include <thread>
-#include <utility>  // before Asio: Boost 1.74 awaitable.hpp uses std::exchange
 #include <vector>
-
-#include <boost/asio.hpp>
-#include <boost/beast/core.hpp>
-#include <boost/beast/websocket.hpp>
 
 #include "server/app/server_app.h"
 #include "server/missions/explore_mission.h"
 #include "tests/bench/bench_table.h"
 #include "tests/bench/suites.h"
-#include "youbot/v1/dashboard.pb.h"
 
 namespace youbot::bench {
 namespace {
 
-namespace beast = boost::beast;
-namespace websocket = beast::websocket;
-namespace net = boost::asio;
-using tcp = net::ip::tcp;
 using Clock = std::chrono::steady_clock;
-
-double WallNow() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 
 // CPU seconds (user + system) of this process's threads named `name`.
 double ThreadCpuSeconds(const std::string& name) {
@@ -91,79 +85,114 @@ double ProcessCpuSeconds() {
 }
 
 constexpr char kGatewayThread[] = "yb-dashboard";
-constexpr char kViewerThread[] = "bench-viewers";
 
-struct Counters {
-  std::atomic<uint64_t> bytes{0};
-  std::atomic<uint64_t> frames{0};
-  std::atomic<uint64_t> poses{0};
-  std::atomic<uint64_t> full_grid_bytes{0};  // bytes had every map frame been a full grid
-  std::mutex mu;
-  std::vector<double> latency;  // s
-};
-
-class Viewer : public std::enable_shared_from_this<Viewer> {
+// The viewer process: started with N viewers, driven by "measure" / "report" lines on
+// its stdin, answering on its stdout (see dashboard_viewers.cc). RAII: the destructor
+// closes its stdin and reaps it (killing it when it does not end within 10 s).
+class ViewerProcess {
  public:
-  Viewer(net::io_context& ioc, bool parse) : ws_(ioc), parse_(parse) {}
+  ViewerProcess(int port, int count) {
+    int in[2], out[2];
+    if (pipe(in) != 0) return;
+    if (pipe(out) != 0) {
+      close(in[0]);
+      close(in[1]);
+      return;
+    }
+    const std::string port_s = std::to_string(port), count_s = std::to_string(count);
+    pid_ = fork();
+    if (pid_ == 0) {
+      dup2(in[0], STDIN_FILENO);
+      dup2(out[1], STDOUT_FILENO);
+      close(in[0]);
+      close(in[1]);
+      close(out[0]);
+      close(out[1]);
+      execl(YOUBOT_BENCH_VIEWERS, YOUBOT_BENCH_VIEWERS, "--port", port_s.c_str(), "--count", count_s.c_str(),
+            "--nice", "19", static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    close(in[0]);
+    close(out[1]);
+    to_ = in[1];
+    from_ = out[0];
+    if (pid_ < 0) {
+      close(to_);
+      close(from_);
+      to_ = from_ = -1;
+    }
+  }
+  ~ViewerProcess() {
+    if (to_ >= 0) close(to_);
+    if (from_ >= 0) close(from_);
+    if (pid_ <= 0) return;
+    const auto deadline = Clock::now() + std::chrono::seconds(10);
+    int status = 0;
+    while (waitpid(pid_, &status, WNOHANG) == 0) {
+      if (Clock::now() > deadline) {
+        kill(pid_, SIGKILL);
+        waitpid(pid_, &status, 0);
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+  ViewerProcess(const ViewerProcess&) = delete;
+  ViewerProcess& operator=(const ViewerProcess&) = delete;
 
-  bool Connect(int port) {
-    beast::error_code ec;
-    ws_.next_layer().connect({net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)}, ec);
-    if (!ec) ws_.handshake("127.0.0.1", "/ws", ec);
-    return !ec;
+  bool ok() const { return pid_ > 0 && to_ >= 0; }
+  bool Send(const std::string& line) {
+    const std::string l = line + "\n";
+    return write(to_, l.data(), l.size()) == static_cast<ssize_t>(l.size());
   }
-  void Start() { Read(); }
-  void Close() {
-    closed_ = true;
-    beast::error_code ec;
-    ws_.next_layer().shutdown(tcp::socket::shutdown_both, ec);
-    ws_.next_layer().close(ec);
+  // The next line of its stdout, or "" after `timeout`.
+  std::string ReadLine(std::chrono::milliseconds timeout) {
+    const auto deadline = Clock::now() + timeout;
+    for (;;) {
+      if (const size_t nl = buffer_.find('\n'); nl != std::string::npos) {
+        std::string line = buffer_.substr(0, nl);
+        buffer_.erase(0, nl + 1);
+        return line;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (left.count() <= 0) return "";
+      pollfd p{from_, POLLIN, 0};
+      if (poll(&p, 1, static_cast<int>(left.count())) <= 0) continue;
+      char chunk[512];
+      const ssize_t n = read(from_, chunk, sizeof chunk);
+      if (n <= 0) return "";
+      buffer_.append(chunk, static_cast<size_t>(n));
+    }
   }
-  Counters& counters() { return c_; }
 
  private:
-  void Read() {
-    ws_.async_read(buf_, [self = shared_from_this()](beast::error_code ec, size_t n) {
-      if (ec || self->closed_) return;
-      self->OnFrame(n);
-      self->buf_.consume(self->buf_.size());
-      self->Read();
-    });
-  }
-  void OnFrame(size_t n) {
-    c_.bytes += n;
-    c_.frames += 1;
-    if (!parse_) return;
-    const double now = WallNow();
-    v1::DashboardFrame f;
-    if (!f.ParseFromString(beast::buffers_to_string(buf_.data()))) return;
-    if (f.has_poses()) c_.poses += 1;
-    if (f.has_poses() || f.has_state()) {
-      std::lock_guard lock(c_.mu);
-      c_.latency.push_back(now - f.publish_wall_time());
-    }
-    if (f.has_map_update()) {
-      const auto& g = f.map_update().snapshot().grid();
-      c_.full_grid_bytes += n + static_cast<uint64_t>(g.width()) * g.height();
-    } else {
-      c_.full_grid_bytes += n;
-    }
-  }
-
-  websocket::stream<tcp::socket> ws_;
-  beast::flat_buffer buf_;
-  bool parse_;
-  bool closed_ = false;
-  Counters c_;
+  pid_t pid_ = -1;
+  int to_ = -1, from_ = -1;
+  std::string buffer_;
 };
+
+// "report k=v k=v ..." -> {k: v}.
+std::map<std::string, double> ParseReport(const std::string& line) {
+  std::map<std::string, double> out;
+  std::istringstream in(line);
+  std::string word;
+  in >> word;
+  if (word != "report") return out;
+  while (in >> word) {
+    const size_t eq = word.find('=');
+    if (eq != std::string::npos) out[word.substr(0, eq)] = std::atof(word.c_str() + eq + 1);
+  }
+  return out;
+}
 
 struct Phase {
   double rtf = 0;
   double fps = 0, pose_fps = 0, bytes_per_viewer = 0, full_grid_bytes = 0;
   double p50 = 0, p99 = 0;
-  double gateway_cpu = 0;  // share of one core
-  double viewer_cpu = 0;   // the test viewers' thread, share of one core
-  double sim_cpu_per_sim_s = 0;  // the rest of the process, CPU s per sim s
+  double gateway_cpu = 0;            // share of one core
+  double viewer_cpu = 0;             // the viewer process, share of one core
+  double server_cpu_per_sim_s = 0;   // the whole server process, CPU s per sim s
+  double alive = 0;                  // viewers still connected at the end
 };
 
 double Median(std::vector<double> v) { return Quantile(std::move(v), 0.5); }
@@ -203,13 +232,6 @@ bool RunDashboard(const BenchOptions& options) {
         .ok();
   };
 
-  net::io_context ioc;
-  auto guard = net::make_work_guard(ioc);
-  std::thread io([&] {
-    pthread_setname_np(pthread_self(), kViewerThread);
-    ioc.run();
-  });
-
   const std::vector<int> counts = {0, 1, 10, 50};
   const int rounds = options.quick ? 1 : 5;
   const double phase_s = options.quick ? 2.0 : 3.0;
@@ -224,63 +246,60 @@ bool RunDashboard(const BenchOptions& options) {
         ok = false;
         break;
       }
-      std::vector<std::shared_ptr<Viewer>> viewers;
-      for (int i = 0; i < n; ++i) {
-        auto v = std::make_shared<Viewer>(ioc, i == 0);
-        if (!v->Connect(app.http_port())) {
-          std::fprintf(stderr, "dashboard bench: viewer %d cannot connect\n", i);
+      std::unique_ptr<ViewerProcess> viewers;
+      if (n > 0) {
+        viewers = std::make_unique<ViewerProcess>(app.http_port(), n);
+        const std::string ready = viewers->ok() ? viewers->ReadLine(std::chrono::seconds(30)) : "";
+        if (ready != "ready " + std::to_string(n)) {
+          std::fprintf(stderr, "dashboard bench: the viewer process said '%s', not 'ready %d'\n", ready.c_str(), n);
           ok = false;
           break;
         }
-        net::post(ioc, [v] { v->Start(); });
-        viewers.push_back(std::move(v));
       }
       // Let the initial frames (scene, full map) pass, then measure.
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      std::vector<uint64_t> b0, f0, p0, gb0;
-      for (auto& v : viewers) {
-        b0.push_back(v->counters().bytes);
-        f0.push_back(v->counters().frames);
-        p0.push_back(v->counters().poses);
-        gb0.push_back(v->counters().full_grid_bytes);
-        std::lock_guard lock(v->counters().mu);
-        v->counters().latency.clear();
-      }
+      if (viewers) viewers->Send("measure");
       const double s0 = sim_time();
-      const double g0 = ThreadCpuSeconds(kGatewayThread), v0 = ThreadCpuSeconds(kViewerThread);
+      const double g0 = ThreadCpuSeconds(kGatewayThread);
       const double c0 = ProcessCpuSeconds();
       const auto w0 = Clock::now();
       std::this_thread::sleep_for(std::chrono::duration<double>(phase_s));
       const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
-      Phase ph;
       const double sim_s = sim_time() - s0;
+      const double c = ProcessCpuSeconds() - c0;
+      const double g = ThreadCpuSeconds(kGatewayThread) - g0;
+      Phase ph;
       ph.rtf = sim_s / wall;
-      const double g = ThreadCpuSeconds(kGatewayThread) - g0, v = ThreadCpuSeconds(kViewerThread) - v0;
       ph.gateway_cpu = g / wall;
-      ph.viewer_cpu = v / wall;
-      if (sim_s > 0) ph.sim_cpu_per_sim_s = (ProcessCpuSeconds() - c0 - g - v) / sim_s;
-      if (n > 0) {
-        Counters& cv = viewers[0]->counters();
-        ph.fps = (cv.frames - f0[0]) / wall;
-        ph.pose_fps = (cv.poses - p0[0]) / wall;
-        ph.full_grid_bytes = (cv.full_grid_bytes - gb0[0]) / wall;
-        double bytes = 0;
-        for (size_t i = 0; i < viewers.size(); ++i) bytes += viewers[i]->counters().bytes - b0[i];
-        ph.bytes_per_viewer = bytes / wall / n;
-        std::lock_guard lock(cv.mu);
-        ph.p50 = Quantile(cv.latency, 0.5);
-        ph.p99 = Quantile(cv.latency, 0.99);
+      if (sim_s > 0) ph.server_cpu_per_sim_s = c / sim_s;
+      if (viewers) {
+        viewers->Send("report");
+        const auto r = ParseReport(viewers->ReadLine(std::chrono::seconds(30)));
+        if (r.empty()) {
+          std::fprintf(stderr, "dashboard bench: no report from the viewer process\n");
+          ok = false;
+          break;
+        }
+        auto at = [&](const char* key) {
+          const auto it = r.find(key);
+          return it == r.end() ? 0.0 : it->second;
+        };
+        ph.fps = at("fps");
+        ph.pose_fps = at("pose_fps");
+        ph.bytes_per_viewer = at("bytes_per_viewer");
+        ph.full_grid_bytes = at("full_grid_bytes");
+        ph.p50 = at("p50");
+        ph.p99 = at("p99");
+        ph.viewer_cpu = at("wall") > 0 ? at("cpu") / at("wall") : 0.0;
+        ph.alive = at("alive");
       }
       results[ci].push_back(ph);
-      for (auto& v : viewers) net::post(ioc, [v] { v->Close(); });
+      viewers.reset();  // the process exits after its report; its sockets close
       const auto deadline = Clock::now() + std::chrono::seconds(10);
       while (app.hub().viewers.load() > 0 && Clock::now() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
-  guard.reset();
-  ioc.stop();
-  io.join();
   app.Stop();
   if (!ok) return false;
 
@@ -291,14 +310,16 @@ bool RunDashboard(const BenchOptions& options) {
   };
   const double rtf0 = med(0, &Phase::rtf);
   // Ratio to the 0-viewer phase of the same round, median over rounds.
-  auto ratio = [&](size_t ci) {
+  auto ratio_of = [&](size_t ci, double Phase::*field) {
     std::vector<double> v;
     for (size_t r = 0; r < results[ci].size() && r < results[0].size(); ++r)
-      if (results[0][r].rtf > 0) v.push_back(results[ci][r].rtf / results[0][r].rtf);
+      if (results[0][r].*field > 0) v.push_back(results[ci][r].*field / results[0][r].*field);
     return Median(v);
   };
-  BenchTable table("Dashboard (default house exploring at speed 0, " + std::to_string(rounds) +
-                   " interleaved rounds of " + std::to_string(static_cast<int>(phase_s)) + " s, medians)");
+  auto ratio = [&](size_t ci) { return ratio_of(ci, &Phase::rtf); };
+  BenchTable table("Dashboard (default house exploring at speed 0, viewers in a nice-19 process, " +
+                   std::to_string(rounds) + " interleaved rounds of " + std::to_string(static_cast<int>(phase_s)) +
+                   " s, medians)");
   table.Add("real-time factor, 0 viewers", rtf0, "x");
   for (size_t ci = 1; ci < counts.size(); ++ci)
     table.Add("real-time factor, " + std::to_string(counts[ci]) + " viewers", med(ci, &Phase::rtf), "x",
@@ -306,15 +327,18 @@ bool RunDashboard(const BenchOptions& options) {
   for (size_t ci = 1; ci < counts.size(); ++ci)
     table.Add("real-time factor ratio, " + std::to_string(counts[ci]) + " viewers / 0, same round",
               ratio(ci), "");
-  const double sim_cpu0 = med(0, &Phase::sim_cpu_per_sim_s);
-  table.Add("sim + autonomy CPU per sim second, 0 viewers", sim_cpu0, "s/s");
+  const double cpu0 = med(0, &Phase::server_cpu_per_sim_s);
+  table.Add("server CPU per sim second, 0 viewers", cpu0, "s/s");
   for (size_t ci = 1; ci < counts.size(); ++ci)
-    table.Add("sim + autonomy CPU per sim second, " + std::to_string(counts[ci]) + " viewers",
-              med(ci, &Phase::sim_cpu_per_sim_s), "s/s", "0 viewers", sim_cpu0);
+    table.Add("server CPU per sim second, " + std::to_string(counts[ci]) + " viewers",
+              med(ci, &Phase::server_cpu_per_sim_s), "s/s", "0 viewers", cpu0);
+  for (size_t ci = 1; ci < counts.size(); ++ci)
+    table.Add("server CPU per sim second ratio, " + std::to_string(counts[ci]) + " viewers / 0, same round",
+              ratio_of(ci, &Phase::server_cpu_per_sim_s), "");
   for (size_t ci = 0; ci < counts.size(); ++ci) {
     const std::string of = ", " + std::to_string(counts[ci]) + " viewers";
     table.Add("gateway io thread CPU" + of, 100 * med(ci, &Phase::gateway_cpu), "% core");
-    table.Add("test viewers' thread CPU" + of, 100 * med(ci, &Phase::viewer_cpu), "% core");
+    if (ci > 0) table.Add("viewer process CPU (nice 19)" + of, 100 * med(ci, &Phase::viewer_cpu), "% core");
   }
   for (size_t ci = 1; ci < counts.size(); ++ci) {
     const std::string of = " (" + std::to_string(counts[ci]) + " connected)";
@@ -331,6 +355,13 @@ bool RunDashboard(const BenchOptions& options) {
   std::printf("per-round ratios 50 viewers / 0:");
   for (size_t r = 0; r < results[3].size() && r < results[0].size(); ++r)
     if (results[0][r].rtf > 0) std::printf(" %.3f", results[3][r].rtf / results[0][r].rtf);
+  std::printf("\n");
+  std::printf("per-round server CPU per sim second, 50 viewers / 0:");
+  for (size_t r = 0; r < results[3].size() && r < results[0].size(); ++r)
+    if (results[0][r].server_cpu_per_sim_s > 0)
+      std::printf(" %.3f", results[3][r].server_cpu_per_sim_s / results[0][r].server_cpu_per_sim_s);
+  std::printf("\nviewers still connected at the end of each 50-viewer phase:");
+  for (const Phase& p : results[3]) std::printf(" %.0f", p.alive);
   std::printf("\n");
   return rtf0 > 0;
 }
