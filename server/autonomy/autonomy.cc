@@ -62,11 +62,16 @@ double MillisecondsSince(Clock::time_point start) {
 
 AutonomyOptions ParseOptions(const std::string& text) {
   if (text.empty()) return {};
+  AutonomyOptions options;
   try {
-    return nlohmann::json::parse(text).get<AutonomyOptions>();
+    options = nlohmann::json::parse(text).get<AutonomyOptions>();
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("autonomy options: ") + e.what());
   }
+  if (const std::string error = missions::ValidateExploreOptions(options.explore); !error.empty()) {
+    throw std::invalid_argument("autonomy options: " + error);
+  }
+  return options;
 }
 
 // The end of the lidar ray that points straight ahead of the base, map frame.

@@ -7,6 +7,7 @@
 #include <array>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -24,8 +25,28 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The generated houses (fixed seeds), as in tests/e2e/test_explore.py.
-const std::vector<uint32_t> kExploreSeeds = {1, 2, 3, 4, 5};
+// The generated houses (fixed seeds): those of tests/e2e/test_explore.py, and seed 7 of
+// tests/e2e/test_scenarios.py (explore_seeds.py).
+const std::vector<uint32_t> kExploreSeeds = {1, 2, 3, 4, 5, 7};
+
+// For working on one house: YOUBOT_EXPLORE_BENCH_HOUSES="default,7" runs only those
+// houses ("default" is the default house), YOUBOT_EXPLORE_BENCH_BASELINES=0 skips the two
+// baselines (then only the per-run lines on stderr are printed, no table).
+std::vector<std::string> SplitList(const char* text) {
+  std::vector<std::string> out;
+  if (text == nullptr) return out;
+  std::string item;
+  for (const char* c = text;; ++c) {
+    if (*c == ',' || *c == '\0') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+      if (*c == '\0') break;
+    } else {
+      item += *c;
+    }
+  }
+  return out;
+}
 
 struct Config {
   const char* name;
@@ -83,6 +104,7 @@ RunResult RunOne(const sim::Scenario& scenario, const sim::OccupancyTruth& truth
   sim::SimRobotIO io(*world);
   autonomy::Autonomy autonomy(autonomy::LocalizationMode::kGpsAlways, options);
   std::vector<double> ticks;
+  double contacts_seen = 0.0;
   const auto start = Clock::now();
   bool started = false;
   int checkpoint = 0;
@@ -97,6 +119,12 @@ RunResult RunOne(const sim::Scenario& scenario, const sim::OccupancyTruth& truth
     ticks.push_back(autonomy.last_tick_ms());
     if (autonomy.status().state != autonomy::BehaviorState::kRunning) break;
     io.StepControlPeriod();
+    if (const double c = static_cast<double>(world->Truth().wall_contacts); c > contacts_seen) {
+      contacts_seen = c;
+      const Eigen::Vector3d p = world->Truth().robot_pose;
+      std::fprintf(stderr, "explore bench: contact %.0f at %.2f s, base at (%.2f, %.2f, %.2f)\n", c, world->time(),
+                   p.x(), p.y(), p.z());
+    }
     while (checkpoint < 3 && world->time() >= 60.0 * (checkpoint + 1)) {
       r.coverage_at[checkpoint++] = Score(autonomy, truth, scenario);
     }
@@ -126,11 +154,17 @@ bool RunExplore(const BenchOptions& options) {
     std::fprintf(stderr, "explore bench: %s\n", loaded.error.c_str());
     return false;
   }
-  houses.push_back({"default house", *loaded.scenario});
+  const std::vector<std::string> only = SplitList(std::getenv("YOUBOT_EXPLORE_BENCH_HOUSES"));
+  const auto wanted = [&](const std::string& name) {
+    return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
+  };
+  if (wanted("default")) houses.push_back({"default house", *loaded.scenario});
   const std::vector<uint32_t> seeds = options.quick ? std::vector<uint32_t>{} : kExploreSeeds;
   for (uint32_t seed : seeds) {
-    houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+    if (wanted(std::to_string(seed))) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
   }
+  const char* baselines_env = std::getenv("YOUBOT_EXPLORE_BENCH_BASELINES");
+  const int configs = baselines_env != nullptr && std::string(baselines_env) == "0" ? 1 : 3;
   for (House& h : houses) h.scenario.localization = sim::LocalizationMode::kGpsAlways;
   const double time_limit = options.quick ? 120.0 : 480.0;
 
@@ -139,14 +173,18 @@ bool RunExplore(const BenchOptions& options) {
   for (const House& house : houses) {
     const sim::OccupancyTruth truth = sim::ComputeOccupancyTruth(house.scenario);
     RunResult runs[3];
-    for (int c = 0; c < 3; ++c) {
+    for (int c = 0; c < configs; ++c) {
       runs[c] = RunOne(house.scenario, truth, kConfigs[c].options, time_limit);
       std::fprintf(stderr, "explore bench: %s, %s: %s at %.1f s, coverage %.4f, %.0f contacts (%.0f s wall)\n",
                    house.name.c_str(), kConfigs[c].name,
                    runs[c].succeeded ? "done" : (runs[c].finished ? "failed" : "time limit"), runs[c].time,
                    runs[c].coverage, runs[c].contacts, runs[c].wall);
+      std::fprintf(stderr, "explore bench: %s, %s: tick p50 %.3f ms, p99 %.3f ms; plan p50 %.2f ms, p99 %.2f ms\n",
+                   house.name.c_str(), kConfigs[c].name, runs[c].tick_p50, runs[c].tick_p99, runs[c].plan_p50,
+                   runs[c].plan_p99);
       ok = ok && runs[c].time > 0.0;
     }
+    if (configs < 3) continue;
     BenchTable table("Explore, GPS_ALWAYS, " + house.name + " (limit " +
                      std::to_string(static_cast<int>(time_limit)) + " s of sim time; reachable free area " +
                      std::to_string(truth.reachable_free_area()).substr(0, 5) + " m^2)");
@@ -170,6 +208,7 @@ bool RunExplore(const BenchOptions& options) {
     table.Print();
     all.push_back({runs[0], runs[1], runs[2]});
   }
+  if (configs < 3) return ok;
   // Over every house: the worst case and the totals.
   BenchTable summary("Explore, GPS_ALWAYS, all " + std::to_string(houses.size()) + " houses");
   const auto over = [&](const std::string& figure, const std::string& unit, auto&& reduce) {

@@ -186,6 +186,15 @@ BaseVelocity HolonomicPathFollower::Compute(const Eigen::Vector3d& pose, const B
     desired_yaw = LookHeading(position, yaw);
   }
   desired.yaw_rate = YawRate(desired_yaw, yaw, clearance);
+  // Never into the lidar's blind rear sector: the base turns first.
+  if (world_velocity.norm() > 1e-9) {
+    const double bearing = std::abs(WrapAngle(std::atan2(world_velocity.y(), world_velocity.x()) - yaw));
+    if (bearing > options_.max_travel_bearing) {
+      const double t = (options_.blind_bearing - bearing) /
+                       std::max(1e-6, options_.blind_bearing - options_.max_travel_bearing);
+      world_velocity *= std::clamp(t, 0.0, 1.0);
+    }
+  }
   const double mid_yaw = yaw + 0.5 * desired.yaw_rate * dt;
   const double c = std::cos(mid_yaw);
   const double s = std::sin(mid_yaw);

@@ -7,11 +7,15 @@
 // turning (the mecanum base is fastest along its axes, and the 240 deg lidar still sees
 // the way at +-90 deg; it never drives backwards into its blind sector). Near the end it
 // turns until `look_at` is within look_tolerance of straight ahead. Turning slows
-// down near obstacles (turn_clearance), where a swinging corner could touch them. The speed is the least of: max_speed,
-// the speed that can slow to end_speed at the goal (sqrt(v_end^2 + 2 a d)), the speed that can slow to a
-// corner's limit before each vertex within turn_slowdown_distance (the limit falls
-// linearly from max_speed at 0 rad to min_turn_speed at pi/2 and beyond), and a speed
-// that falls with clearance to obstacles. Acceleration and wheel-speed limits apply last.
+// down near obstacles (turn_clearance), where a swinging corner could touch them.
+//
+// The speed is the least of: max_speed, the speed that can slow to end_speed at the goal
+// (sqrt(v_end^2 + 2 a d)), the speed that can slow to a corner's limit before each vertex
+// within turn_slowdown_distance (the limit falls linearly from max_speed at 0 rad to
+// min_turn_speed at pi/2 and beyond), and a speed that falls with clearance to
+// obstacles. Travel towards the lidar's blind rear sector (beyond max_travel_bearing
+// from the forward axis) slows to a stop at blind_bearing while the base turns.
+// Acceleration and wheel-speed limits apply last.
 #ifndef YOUBOT_SERVER_AUTONOMY_CONTROL_HOLONOMIC_PATH_FOLLOWER_H_
 #define YOUBOT_SERVER_AUTONOMY_CONTROL_HOLONOMIC_PATH_FOLLOWER_H_
 
@@ -49,13 +53,17 @@ struct PathFollowerOptions {
   double look_tolerance = 1.1;            // rad, look_at may be this far off straight ahead
   double turn_clearance = 0.45;           // m, below this clearance the yaw rate falls
   double min_turn_rate = 0.4;             // rad/s, at stop_clearance
+  // Travel this far off the forward axis and more slows down, to a stop at blind_bearing
+  // (the lidar sees +-120 deg from the front: the base turns before it goes that way).
+  double max_travel_bearing = 1.75;       // rad
+  double blind_bearing = 2.0;             // rad
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PathFollowerOptions, limits, deceleration, lookahead_min,
                                                 lookahead_max, lookahead_time, turn_slowdown_distance,
                                                 min_turn_speed, slow_clearance, stop_clearance, min_clearance_speed,
                                                 goal_tolerance, end_speed, face_travel_distance, yaw_gain, yaw_tolerance, sideways,
                                                 sideways_penalty, heading_hysteresis, look_tolerance, turn_clearance,
-                                                min_turn_rate)
+                                                min_turn_rate, max_travel_bearing, blind_bearing)
 
 struct FollowerState {
   bool goal_reached = false;

@@ -151,8 +151,11 @@ BaseVelocity SafetyLayer::Limit(const BaseVelocity& command, const Eigen::Vector
     if (approaching) travel = 0.0;
     report_.free_travel = travel;
     const double available = travel;
-    // The largest v with v * latency + v^2 / (2a) <= available.
-    const double allowed = available <= 0.0 ? 0.0 : a * (-latency + std::sqrt(latency * latency + 2.0 * available / a));
+    // The largest v with max(v, v_last) * latency + v^2 / (2a) <= available: during the
+    // latency the base still moves at the speed it was last given.
+    double allowed = available <= 0.0 ? 0.0 : a * (-latency + std::sqrt(latency * latency + 2.0 * available / a));
+    const double lag = last_speed_ * latency;
+    allowed = std::min(allowed, available > lag ? std::sqrt(2.0 * a * (available - lag)) : 0.0);
     if (allowed < speed) {
       const double k = allowed / speed;
       out.forward *= k;
@@ -161,6 +164,7 @@ BaseVelocity SafetyLayer::Limit(const BaseVelocity& command, const Eigen::Vector
       report_.blocked = allowed < 0.02;
     }
   }
+  last_speed_ = std::hypot(out.forward, out.lateral);
   const double w = command.yaw_rate;
   if (std::abs(w) > 1e-3) {
     // The angle swept before the base can stop turning, and the translation (as limited

@@ -11,8 +11,10 @@
 //  - translation: along the command's direction, the travel s until the footprint would
 //    come within stop_margin of a point ahead, or the footprint grown by pass_margin
 //    would touch a point it passes by (slab tests per point); the speed is capped so that
-//    v * latency + v^2 / (2 a) <= s; a point already within pass_margin stops any
-//    motion that brings the footprint closer to it (motion away or along stays free);
+//    max(v, v_last) * latency + v^2 / (2 a) <= s (v_last: the speed it let through on
+//    the last call, which the base keeps during the latency; call it once per tick); a
+//    point already within pass_margin stops any motion that brings the footprint closer
+//    to it (motion away or along stays free);
 //  - rotation: the footprint turned by the angle the base would sweep before stopping
 //    (while also translating as allowed) must not come closer to a near point than the
 //    translation alone brings it (or than stop_margin); otherwise the yaw rate is zeroed.
@@ -37,7 +39,7 @@ struct SafetyOptions {
   double stop_margin = 0.04;       // m kept from a point straight ahead
   double pass_margin = 0.02;       // m kept from a point passed by
   double max_deceleration = 1.2;   // m/s^2 the base surely achieves
-  double latency = 0.1;            // s between a command and its effect
+  double latency = 0.15;           // s between a command and its effect (a tick and a half)
   double max_yaw_deceleration = 3.0;  // rad/s^2
   double memory_time = 60.0;       // s, points are kept at most this long
   double memory_range = 2.5;       // m, only points this close to the base are kept
@@ -93,6 +95,7 @@ class SafetyLayer {
   std::unordered_map<int64_t, StoredPoint> memory_;
   SafetyReport report_;
   Eigen::Vector3d pose_ = Eigen::Vector3d::Zero();
+  double last_speed_ = 0.0;  // m/s of the last Limit's output
 };
 
 }  // namespace youbot::autonomy::control

@@ -46,9 +46,9 @@ class ExplorationStrategy {
 };
 
 struct InformationGainOptions {
-  double gain_weight = 0.12;      // m of path worth one m^2 of unknown area
+  double gain_weight = 0.3;       // m of path worth one m^2 of unknown area
   double gain_cap = 12.0;         // m^2, more unknown area counts no more
-  double turn_weight = 0.6;       // m of path per rad between heading of travel and goal direction
+  double turn_weight = 1.0;       // m of path per rad between heading of travel and goal direction
   double size_weight = 0.0;       // m of path per frontier cell
   double hysteresis = 1.0;        // m, the current goal's advantage
   double hysteresis_radius = 0.6; // m, a candidate this close to the current goal is the same goal

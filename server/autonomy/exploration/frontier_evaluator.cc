@@ -12,7 +12,8 @@ std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOdd
                                                            const mapping::InflationCostmap& costmap,
                                                            const std::vector<Frontier>& frontiers,
                                                            const Eigen::Vector2d& robot,
-                                                           const std::vector<BlacklistEntry>& blacklist) {
+                                                           const std::vector<BlacklistEntry>& blacklist,
+                                                           const std::vector<BlacklistEntry>& excluded_frontiers) {
   std::vector<FrontierCandidate> candidates;
   const auto& g = costmap.geometry();
   const Eigen::Vector2i robot_cell = g.CellAt(robot);
@@ -82,7 +83,12 @@ std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOdd
     return std::any_of(blacklist.begin(), blacklist.end(),
                        [&](const BlacklistEntry& e) { return (p - e.point).squaredNorm() < e.radius * e.radius; });
   };
+  auto excluded = [&](const Eigen::Vector2d& p) {
+    return std::any_of(excluded_frontiers.begin(), excluded_frontiers.end(),
+                       [&](const BlacklistEntry& e) { return (p - e.point).squaredNorm() < e.radius * e.radius; });
+  };
   for (size_t f = 0; f < frontiers.size(); ++f) {
+    if (excluded(frontiers[f].centroid)) continue;
     auto& cells = viewpoints[f];
     cells.erase(std::remove_if(cells.begin(), cells.end(), [&](int c) { return blacklisted(g.CenterOf(c)); }),
                 cells.end());

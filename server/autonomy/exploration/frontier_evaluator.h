@@ -52,9 +52,12 @@ class FrontierEvaluator {
  public:
   explicit FrontierEvaluator(const FrontierEvaluatorOptions& options = {});
 
+  // `blacklist` excludes viewpoints (goal places); `excluded_frontiers` excludes whole
+  // clusters whose centroid lies in an entry.
   std::vector<FrontierCandidate> Evaluate(const mapping::LogOddsGrid& grid, const mapping::InflationCostmap& costmap,
                                           const std::vector<Frontier>& frontiers, const Eigen::Vector2d& robot,
-                                          const std::vector<BlacklistEntry>& blacklist);
+                                          const std::vector<BlacklistEntry>& blacklist,
+                                          const std::vector<BlacklistEntry>& excluded_frontiers = {});
 
   // The Dijkstra field of the last evaluation.
   const planning::GridSearch& field() const { return search_; }

@@ -70,9 +70,45 @@ InflationCostmap::InflationCostmap(const CostmapOptions& options) : options_(opt
   for (size_t mm = 0; mm < cost_lut_.size(); ++mm) cost_lut_[mm] = CostFor(static_cast<float>(mm * 1e-3));
 }
 
+void InflationCostmap::CountUnknown(const LogOddsGrid& grid) {
+  unknown_kernel_.clear();
+  unknown_count_.clear();
+  if (!(options_.unknown_radius > 0.0)) return;
+  const double r = options_.unknown_radius / geometry_.resolution;
+  const int reach = static_cast<int>(std::floor(r + 1e-9));
+  std::vector<int> half(2 * reach + 1);
+  for (int dy = -reach; dy <= reach; ++dy) {
+    half[dy + reach] = static_cast<int>(std::floor(std::sqrt(std::max(0.0, r * r - dy * dy)) + 1e-9));
+    for (int dx = -half[dy + reach]; dx <= half[dy + reach]; ++dx) unknown_kernel_.emplace_back(dx, dy);
+  }
+  // Row prefix sums of unknown cells, then each disc row by two lookups.
+  const int w = geometry_.width, h = geometry_.height;
+  std::vector<int> prefix(static_cast<size_t>(w + 1) * h, 0);
+  for (int y = 0; y < h; ++y) {
+    int* row = prefix.data() + static_cast<size_t>(y) * (w + 1);
+    for (int x = 0; x < w; ++x) row[x + 1] = row[x] + (grid.IsUnknown(geometry_.Index(x, y)) ? 1 : 0);
+  }
+  unknown_count_.assign(geometry_.size(), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      int count = 0;
+      for (int dy = -reach; dy <= reach; ++dy) {
+        const int yy = y + dy;
+        if (yy < 0 || yy >= h) continue;
+        const int* row = prefix.data() + static_cast<size_t>(yy) * (w + 1);
+        const int x0 = std::max(0, x - half[dy + reach]);
+        const int x1 = std::min(w, x + half[dy + reach] + 1);
+        count += row[x1] - row[x0];
+      }
+      unknown_count_[geometry_.Index(x, y)] = static_cast<uint16_t>(count);
+    }
+  }
+}
+
 uint8_t InflationCostmap::CostFor(float distance) const {
-  if (distance <= options_.lethal_radius) return kInscribed;
-  if (distance >= options_.inflation_radius) return kFree;
+  // Distances are floats: compare with a little slack.
+  if (distance <= options_.lethal_radius + 1e-6) return kInscribed;
+  if (distance >= options_.inflation_radius - 1e-6) return kFree;
   const double cost = (kInscribed - 1) * std::exp(-options_.cost_scaling_factor * (distance - options_.lethal_radius));
   return static_cast<uint8_t>(std::clamp(std::lround(cost), 1L, static_cast<long>(kInscribed - 1)));
 }
@@ -83,6 +119,7 @@ void InflationCostmap::Rebuild(const LogOddsGrid& grid) {
   distance_.assign(geometry_.size(), static_cast<float>(options_.inflation_radius));
   cost_.assign(geometry_.size(), kUnknown);
   const CellBox all{{0, 0}, {geometry_.width - 1, geometry_.height - 1}};
+  CountUnknown(grid);
   RecomputeDistances(grid, all);
   RecomputeCosts(grid, all);
   ++version_;
@@ -131,8 +168,25 @@ void InflationCostmap::Update(const LogOddsGrid& grid, const ObstacleChanges& ob
       d = std::min(d, k.distance);
     }
   }
+  // Newly observed cells leave the unknown tally of the cells around them.
+  if (!unknown_count_.empty()) {
+    for (int i : obstacle_changes.known) {
+      const Eigen::Vector2i c = geometry_.CellOf(i);
+      for (const Eigen::Vector2i& k : unknown_kernel_) {
+        const int x = c.x() + k.x();
+        const int y = c.y() + k.y();
+        if (x < 0 || y < 0 || x >= geometry_.width || y >= geometry_.height) continue;
+        uint16_t& n = unknown_count_[y * geometry_.width + x];
+        if (n > 0) --n;
+      }
+    }
+  }
   CellBox cost_box = state_changes;
   if (!obstacle_changes.box.empty()) cost_box.Extend(obstacle_changes.box.Grown(radius));
+  if (!obstacle_changes.known_box.empty()) {
+    cost_box.Extend(obstacle_changes.known_box.Grown(
+        static_cast<int>(std::ceil(options_.unknown_radius / geometry_.resolution))));
+  }
   RecomputeCosts(grid, cost_box.Clipped(geometry_.width, geometry_.height));
   ++version_;
 }
@@ -168,8 +222,11 @@ void InflationCostmap::RecomputeCosts(const LogOddsGrid& grid, const CellBox& bo
         cost_[i] = kLethal;
       } else if (grid.IsUnknown(i)) {
         cost_[i] = kUnknown;
+      } else if (!unknown_count_.empty() && unknown_count_[i] > 0) {
+        cost_[i] = kInscribed;
       } else {
-        cost_[i] = cost_lut_[std::min(cost_lut_.size() - 1, static_cast<size_t>(distance_[i] * 1000.0f))];
+        // Rounded to the mm: a float distance capped at the inflation radius reads 0.8999..
+        cost_[i] = cost_lut_[std::min(cost_lut_.size() - 1, static_cast<size_t>(std::lround(distance_[i] * 1000.0f)))];
       }
     }
   }

@@ -5,14 +5,20 @@
 // a cost:
 //   254 kLethal      the cell is occupied
 //   255 kUnknown     the cell was never observed
-//   253 kInscribed   within lethal_radius: the footprint could touch an obstacle
+//   253 kInscribed   within lethal_radius of an obstacle (the footprint could touch it),
+//                    or within unknown_radius of a cell never observed (it may hide one:
+//                    the unseen side of a table, what lies behind the robot at the start)
 //   1..252           252 * exp(-cost_scaling_factor * (d - lethal_radius)), d < inflation_radius
 //   0   kFree
-// lethal_radius is the base's circumscribed radius (half-diagonal 0.337 m) less a little:
-// wherever the planner may put the robot centre, the base can turn on the spot (a wall
-// cell's centre lies up to 0.035 m from the wall surface, and the path follower turns
-// slowly near obstacles, the safety layer not at all into them). Doors of 0.9 m and more
-// stay open. circumscribed_cost() is the cost at circumscribed_radius, for reporting.
+// lethal_radius is the base's circumscribed radius (half-diagonal 0.337 m) plus a margin:
+// wherever the planner may put the robot centre, the base can turn on the spot, and the
+// margin absorbs the cell quantization (a wall cell's centre lies up to 0.035 m from the
+// wall surface) and the path follower's small departures from the path. Doors of 0.9 m
+// and more stay open. circumscribed_cost() is the cost at circumscribed_radius.
+//
+// Unknown space counts by a per-cell tally of the unknown cells within unknown_radius,
+// decremented as cells are observed for the first time (cheap: observation only ever
+// removes unknown cells).
 //
 // Update() works on the changed region only. A new obstacle cell stamps its distance
 // disc (radius inflation_radius) into the distance field, a min per cell; a removed one
@@ -34,12 +40,13 @@
 namespace youbot::autonomy::mapping {
 
 struct CostmapOptions {
-  double lethal_radius = 0.34;         // m, robot centre to obstacle cell centre
-  double circumscribed_radius = 0.37;  // m, turning in place is safe beyond this
+  double lethal_radius = 0.37;         // m, robot centre to obstacle cell centre
+  double unknown_radius = 0.37;        // m, robot centre to unknown cell centre (0: off)
+  double circumscribed_radius = 0.40;  // m, for reporting (circumscribed_cost)
   double inflation_radius = 0.9;       // m, costs fall to 0 here
   double cost_scaling_factor = 4.5;    // 1/m
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CostmapOptions, lethal_radius, circumscribed_radius,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CostmapOptions, lethal_radius, unknown_radius, circumscribed_radius,
                                                 inflation_radius, cost_scaling_factor)
 
 class InflationCostmap {
@@ -68,6 +75,8 @@ class InflationCostmap {
   uint8_t circumscribed_cost() const { return circumscribed_cost_; }
   // True for a known cell the robot centre may occupy.
   bool IsTraversable(int index) const { return cost_[index] < kInscribed; }
+  // The number of unknown cells within unknown_radius of the cell.
+  int unknown_near(int index) const { return unknown_count_.empty() ? 0 : unknown_count_[index]; }
   // Cost of a point in metres; kUnknown outside the grid.
   uint8_t CostAt(const Eigen::Vector2d& point) const;
   float DistanceAt(const Eigen::Vector2d& point) const;
@@ -76,6 +85,7 @@ class InflationCostmap {
  private:
   void RecomputeDistances(const LogOddsGrid& grid, const CellBox& box);
   void RecomputeCosts(const LogOddsGrid& grid, const CellBox& box);
+  void CountUnknown(const LogOddsGrid& grid);
   uint8_t CostFor(float distance) const;
 
   CostmapOptions options_;
@@ -90,6 +100,8 @@ class InflationCostmap {
     float distance;
   };
   std::vector<KernelCell> kernel_;  // the disc of radius inflation_radius, in cells
+  std::vector<Eigen::Vector2i> unknown_kernel_;  // the disc of radius unknown_radius
+  std::vector<uint16_t> unknown_count_;
   uint64_t version_ = 0;
   // Scratch for the distance transform.
   std::vector<double> f_, d_, z_, column_;

@@ -83,7 +83,11 @@ void LogOddsGrid::Update(int index, float delta) {
   state_[index] = after;
   const Eigen::Vector2i cell = geometry_.CellOf(index);
   state_changes_.Extend(cell);
-  if (before == static_cast<uint8_t>(CellState::kUnknown)) known_box_.Extend(cell);
+  if (before == static_cast<uint8_t>(CellState::kUnknown)) {
+    known_box_.Extend(cell);
+    obstacle_changes_.known.push_back(index);
+    obstacle_changes_.known_box.Extend(cell);
+  }
   constexpr uint8_t kOccupied = static_cast<uint8_t>(CellState::kOccupied);
   if ((before == kOccupied) != (after == kOccupied)) {
     (after == kOccupied ? obstacle_changes_.added : obstacle_changes_.removed).push_back(index);

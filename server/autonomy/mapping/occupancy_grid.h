@@ -38,12 +38,15 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(OccupancyGridOptions, resolution
                                                 growth_margin, max_extent, clamp_min, clamp_max,
                                                 occupied_log_odds, release_log_odds)
 
-// Cells that became occupied or stopped being occupied, and the box around them.
+// Cells that became occupied or stopped being occupied, and the box around them; and
+// the cells observed for the first time (they stopped being unknown) with their box.
 struct ObstacleChanges {
   std::vector<int> added;
   std::vector<int> removed;
   CellBox box;
-  bool empty() const { return added.empty() && removed.empty(); }
+  std::vector<int> known;
+  CellBox known_box;
+  bool empty() const { return added.empty() && removed.empty() && known.empty(); }
 };
 
 enum class CellState : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
@@ -73,7 +76,8 @@ class LogOddsGrid {
   int8_t OccupancyValue(int index) const;
   std::vector<int8_t> ToOccupancy() const;
 
-  // Cells whose occupied/not-occupied status changed since the last TakeObstacleChanges.
+  // Cells whose occupied/not-occupied status changed, and cells observed for the first
+  // time, since the last TakeObstacleChanges.
   ObstacleChanges TakeObstacleChanges();
   // Cells whose state changed in any way since the last TakeStateChanges.
   CellBox TakeStateChanges();

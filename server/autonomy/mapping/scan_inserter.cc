@@ -73,7 +73,7 @@ bool ScanInserter::Insert(const ScanPoints& points, LogOddsGrid* grid) {
   for (size_t i = 0; i < points.ends.size(); ++i) {
     const Eigen::Vector2i end = geometry.CellAt(points.ends[i]);
     const bool hit = points.hits[i] != 0;
-    TraceLine(origin_cell, end, [&](int x, int y) {
+    TraceRay(geometry, points.origin, points.ends[i], [&](int x, int y) {
       if (hit && x == end.x() && y == end.y()) return false;
       if (x < 0 || y < 0 || x >= geometry.width || y >= geometry.height) return false;
       const int index = geometry.Index(x, y);

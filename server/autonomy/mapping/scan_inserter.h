@@ -1,6 +1,6 @@
 // ScanInserter: updates a LogOddsGrid with one Hokuyo scan taken at a known pose.
 //
-// Each ray is traced with Bresenham from the laser's cell to its end cell. A ray that
+// Each ray is traced through every cell it crosses (TraceRay) from the laser to its end. A ray that
 // returns a range below `range_max` marks its end cell as a hit and the cells before it
 // as misses; a ray at or beyond `range_max` (no return) marks all cells up to
 // `range_max` as misses and no hit. As in Cartographer's probability-grid inserter, a

@@ -34,6 +34,24 @@ std::unique_ptr<planning::GlobalPlanner> MakePlanner(const ExploreBehaviorOption
 
 }  // namespace
 
+std::string ValidateExploreOptions(const ExploreBehaviorOptions& options) {
+  if (!exploration::MakeExplorationStrategy(options.strategy)) {
+    return "explore.strategy \"" + options.strategy +
+           "\" is unknown; use information_gain, nearest_frontier or lidar_ahead";
+  }
+  if (options.planner != "theta_star" && options.planner != "visibility_graph") {
+    return "explore.planner \"" + options.planner + "\" is unknown; use theta_star or visibility_graph";
+  }
+  if (!(options.reselect_period > 0.0) || !(options.stuck_timeout > 0.0) || !(options.blocked_timeout > 0.0)) {
+    return "explore.reselect_period, stuck_timeout and blocked_timeout must be positive";
+  }
+  if (!(options.follower.limits.max_speed > 0.0) || !(options.follower.limits.max_acceleration > 0.0)) {
+    return "explore.follower.limits.max_speed and max_acceleration must be positive";
+  }
+  if (options.max_failures < 1) return "explore.max_failures must be at least 1";
+  return {};
+}
+
 ExploreBehavior::ExploreBehavior(const ExploreBehaviorOptions& options, const ExploreOptions& request,
                                  double start_time, double start_distance)
     : options_(options),
@@ -93,7 +111,8 @@ void ExploreBehavior::RefreshCandidates(const ExploreTickInput& input, const map
   frontiers_ = exploration::FindFrontiers(mapper.grid(), options_.frontiers);
   std::vector<exploration::BlacklistEntry> excluded = blacklist_;
   excluded.insert(excluded.end(), visited_.begin(), visited_.end());
-  candidates_ = evaluator_.Evaluate(mapper.grid(), mapper.costmap(), frontiers_, input.pose.head<2>(), excluded);
+  candidates_ = evaluator_.Evaluate(mapper.grid(), mapper.costmap(), frontiers_, input.pose.head<2>(), excluded,
+                                    blacklisted_frontiers_);
   ++plan_version_;
 }
 
@@ -106,10 +125,11 @@ bool ExploreBehavior::SelectAndPlan(const ExploreTickInput& input, const mapping
   };
   last_reselect_ = input.time;
   RefreshCandidates(input, mapper);
-  if (candidates_.empty() && !blacklist_.empty() && retries_left_ > 0 &&
+  if (candidates_.empty() && (!blacklist_.empty() || !blacklisted_frontiers_.empty()) && retries_left_ > 0 &&
       mapper.grid().version() != blacklist_map_version_) {
     // The map changed since those goals failed: give them one more chance.
     blacklist_.clear();
+    blacklisted_frontiers_.clear();
     --retries_left_;
     blacklist_map_version_ = mapper.grid().version();
     RefreshCandidates(input, mapper);
@@ -159,6 +179,7 @@ bool ExploreBehavior::SelectAndPlan(const ExploreTickInput& input, const mapping
       look_at_ = selection->look_at;
       follower_.SetPath(std::move(*path), look_at_);
       target_cells_ = frontiers_[candidates_[selection->candidate].frontier].cells;
+      target_centroid_ = candidates_[selection->candidate].centroid;
       target_geometry_version_ = mapper.grid().geometry_version();
       if (!same_goal) {
         best_remaining_ = std::numeric_limits<double>::infinity();
@@ -235,7 +256,10 @@ bool ExploreBehavior::StartRecovery(const ExploreTickInput& input, const mapping
       failed_count_ = 1;
     }
     if (failed_count_ >= options_.max_failures) {
+      // The place, and the frontier it was to look at: other viewpoints of the same
+      // frontier are most likely no better.
       Blacklist(*goal_, options_.blacklist_radius);
+      if (target_centroid_) blacklisted_frontiers_.push_back({*target_centroid_, options_.blacklist_radius});
       blacklist_map_version_ = mapper.grid().version();
       give_up = true;
     }

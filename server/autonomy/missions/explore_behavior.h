@@ -18,7 +18,7 @@
 //   recovering  no progress (along the path, or of the base at all) for stuck_timeout,
 //               or the safety layer stopping the base for blocked_timeout:
 //               back away from the nearest obstacle, then select again; after
-//               max_failures on the same goal it is blacklisted.
+//               max_failures on the same goal it is blacklisted, with its frontier.
 // It succeeds when no candidate is left (after one retry of the blacklisted goals if
 // the map changed since they were blacklisted).
 #ifndef YOUBOT_SERVER_AUTONOMY_MISSIONS_EXPLORE_BEHAVIOR_H_
@@ -72,7 +72,7 @@ struct ExploreBehaviorOptions {
   double blacklist_radius = 0.5;    // m
   double visited_radius = 0.35;     // m, around a reached goal
   int blacklist_retries = 1;
-  double escape_radius = 0.35;      // m, the path check ignores blocked cells this close
+  double escape_radius = 0.6;       // m, the path check ignores blocked cells this close
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExploreBehaviorOptions, strategy, planner, frontiers, evaluator,
                                                 information_gain, theta_star, visibility_graph, follower,
@@ -81,6 +81,10 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ExploreBehaviorOptions, strategy
                                                 min_goal_distance, look_timeout, stuck_timeout, blocked_timeout, stuck_progress, backoff_speed,
                                                 backoff_time, max_failures, blacklist_radius, visited_radius,
                                                 blacklist_retries, escape_radius)
+
+// An empty string when the options are usable, else what is wrong (an unknown strategy
+// or planner name, a non-positive period or speed).
+std::string ValidateExploreOptions(const ExploreBehaviorOptions& options);
 
 struct ExploreTickInput {
   double time = 0.0;
@@ -104,6 +108,8 @@ class ExploreBehavior {
   void Cancel();
   const planning::Path& path() const { return follower_.path(); }
   const control::HolonomicPathFollower& follower() const { return follower_; }
+  std::string_view strategy_name() const { return strategy_->name(); }
+  std::string_view planner_name() const { return planner_->name(); }
   const std::vector<exploration::Frontier>& frontiers() const { return frontiers_; }
   const std::optional<Eigen::Vector2d>& goal() const { return goal_; }
   // Bumped when the path, goal or frontiers change.
@@ -156,6 +162,8 @@ class ExploreBehavior {
   std::vector<exploration::FrontierCandidate> candidates_;
   std::vector<exploration::BlacklistEntry> blacklist_;
   std::vector<exploration::BlacklistEntry> visited_;
+  std::vector<exploration::BlacklistEntry> blacklisted_frontiers_;  // by centroid
+  std::optional<Eigen::Vector2d> target_centroid_;
   uint64_t blacklist_map_version_ = 0;
   int retries_left_ = 0;
   std::optional<Eigen::Vector2d> goal_;

@@ -42,7 +42,8 @@ void GridSearch::Prepare(const InflationCostmap& costmap, int start) {
     current_ = 1;
   }
   const double res = geometry_.resolution;
-  escape_cells_ = static_cast<int>(std::ceil(options_.start_escape_radius / res));
+  // The escape applies only to a start the robot could not be planned into.
+  escape_cells_ = costmap.IsTraversable(start) ? 0 : static_cast<int>(std::ceil(options_.start_escape_radius / res));
   start_cell_ = geometry_.CellOf(start);
   source_ = start;
   expanded_ = 0;
@@ -69,7 +70,7 @@ bool GridSearch::Enterable(const InflationCostmap& costmap, int start, int cell)
   if (OnBorder(g, c.x(), c.y())) return false;
   const uint8_t cost = costmap.cost(cell);
   if (cost < InflationCostmap::kInscribed) return true;
-  if (cost != InflationCostmap::kInscribed) return false;
+  if (cost != InflationCostmap::kInscribed || costmap.IsTraversable(start)) return false;
   const Eigen::Vector2i d = c - g.CellOf(start);
   const int r = static_cast<int>(std::ceil(options_.start_escape_radius / g.resolution));
   return d.squaredNorm() <= r * r;

@@ -4,8 +4,9 @@
 // Moving between neighbouring cells costs step * (1 + cost_weight * c / 252), where
 // step is the centre distance (res or sqrt(2) res) and c the entered cell's cost, so
 // paths keep away from walls where there is room. A cell may be entered when its cost is
-// below kInscribed; near the start, within start_escape_radius, inscribed cells may be
-// entered too, so a robot standing close to a wall can drive away from it. Cells on the
+// below kInscribed; when the start itself is not traversable, inscribed cells within
+// start_escape_radius of it may be entered too, so a robot standing close to a wall can
+// drive away from it. Cells on the
 // grid's border are never entered (so neighbours need no bounds checks).
 //
 // Dijkstra uses Dial's bucket queue (buckets as wide as the cheapest step, which makes
@@ -27,7 +28,7 @@ namespace youbot::autonomy::planning {
 
 struct GridSearchOptions {
   double cost_weight = 3.0;            // extra cost per metre at cost 252, in metres
-  double start_escape_radius = 0.35;   // m
+  double start_escape_radius = 0.6;    // m (out of the unknown band behind the robot at the start)
   double goal_snap_radius = 0.3;       // m, a blocked goal moves to a free cell this close
 
   bool operator==(const GridSearchOptions&) const = default;

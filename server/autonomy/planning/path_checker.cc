@@ -17,7 +17,9 @@ bool PathIsClear(const mapping::InflationCostmap& costmap, const Path& path, siz
   double travelled = 0.0;
   Eigen::Vector2d a = from;
   for (size_t i = segment + 1; i < path.size() && travelled < max_length; ++i) {
-    const Eigen::Vector2d& b = path[i];
+    Eigen::Vector2d b = path[i];
+    const double length = (b - a).norm();
+    if (travelled + length > max_length && length > 1e-9) b = a + (b - a) * ((max_length - travelled) / length);
     const bool clear = mapping::TraceLine(g.CellAt(a), g.CellAt(b), [&](int x, int y) {
       if (x < 0 || y < 0 || x >= g.width || y >= g.height) return false;
       if (costmap.IsTraversable(g.Index(x, y))) return true;

@@ -12,7 +12,9 @@ std::vector<int> SmoothGridPath(const InflationCostmap& costmap, const std::vect
   if (cells.size() <= 2) return cells;
   const auto& g = costmap.geometry();
   const Eigen::Vector2i escape_center = g.CellOf(cells.front());
-  const int escape_cells = static_cast<int>(std::ceil(escape_radius / g.resolution));
+  // As in the search: a traversable start needs no escape.
+  const int escape_cells =
+      costmap.IsTraversable(cells.front()) ? -1 : static_cast<int>(std::ceil(escape_radius / g.resolution));
   std::vector<int> out{cells.front()};
   size_t anchor = 0;
   int worst = costmap.cost(cells[0]) >= InflationCostmap::kInscribed ? 0 : costmap.cost(cells[0]);

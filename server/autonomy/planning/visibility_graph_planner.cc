@@ -57,7 +57,9 @@ std::optional<Path> VisibilityGraphPlanner::Plan(const InflationCostmap& costmap
   nodes.reserve(corners_.size() + 2);
   for (int c : corners_) nodes.push_back(g.CellOf(c));
   const int n = static_cast<int>(nodes.size());
-  const int escape = static_cast<int>(std::ceil(options_.start_escape_radius / g.resolution));
+  const int escape = costmap.IsTraversable(g.Index(start_cell))
+                         ? -1
+                         : static_cast<int>(std::ceil(options_.start_escape_radius / g.resolution));
   const double max_edge = options_.max_edge_length / g.resolution;
   std::vector<double> dist(n, 1e30);
   std::vector<int> parent(n, -1);

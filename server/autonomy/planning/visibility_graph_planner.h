@@ -19,7 +19,7 @@ namespace youbot::autonomy::planning {
 
 struct VisibilityGraphOptions {
   double max_edge_length = 10.0;  // m, longer sight lines are not edges
-  double start_escape_radius = 0.35;
+  double start_escape_radius = 0.6;
   double goal_snap_radius = 0.3;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VisibilityGraphOptions, max_edge_length, start_escape_radius,

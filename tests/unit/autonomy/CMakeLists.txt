@@ -1,5 +1,6 @@
 # Unit tests of server/autonomy on synthetic data (no simulator).
 set(autonomy_tests
+  explore_behavior_test
   exploration_e2e_test)
 foreach(test ${autonomy_tests})
   add_executable(${test} ${test}.cc)

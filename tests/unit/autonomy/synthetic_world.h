@@ -31,6 +31,8 @@ struct Disc {
 struct WorldLayout {
   std::vector<WallSegment> walls;
   std::vector<Disc> tables;
+  // Glass: blocks the base but not the lidar (the map shows a way that is not there).
+  std::vector<WallSegment> glass;
   Eigen::Vector3d start = Eigen::Vector3d::Zero();
   Eigen::Vector2d min = Eigen::Vector2d::Zero();
   Eigen::Vector2d max = Eigen::Vector2d::Zero();
@@ -82,14 +84,20 @@ inline WorldLayout MakeHouse(double size_x, double size_y, int rooms_x, int room
     }
     AddWall(&w, {0, y}, {size_x, y}, doors);
   }
+  const Eigen::Vector2d start(rx / 2 - 0.8, ry / 2 + 0.7);
   for (int t = 0; t < tables; ++t) {
-    const int i = static_cast<int>(unit(rng) * rooms_x) % rooms_x;
-    const int j = static_cast<int>(unit(rng) * rooms_y) % rooms_y;
-    const Eigen::Vector2d c(i * rx + rx / 2 + (unit(rng) - 0.5) * (rx - 2.8),
-                            j * ry + ry / 2 + (unit(rng) - 0.5) * (ry - 2.8));
-    w.tables.push_back({c, 0.4});
+    // A table never covers the start (the base needs room around it).
+    for (int attempt = 0; attempt < 20; ++attempt) {
+      const int i = static_cast<int>(unit(rng) * rooms_x) % rooms_x;
+      const int j = static_cast<int>(unit(rng) * rooms_y) % rooms_y;
+      const Eigen::Vector2d c(i * rx + rx / 2 + (unit(rng) - 0.5) * (rx - 2.8),
+                              j * ry + ry / 2 + (unit(rng) - 0.5) * (ry - 2.8));
+      if ((c - start).norm() < 0.4 + 0.8) continue;
+      w.tables.push_back({c, 0.4});
+      break;
+    }
   }
-  w.start = {rx / 2 - 0.8, ry / 2 + 0.7, unit(rng) * 2 * std::numbers::pi - std::numbers::pi};
+  w.start = {start.x(), start.y(), unit(rng) * 2 * std::numbers::pi - std::numbers::pi};
   return w;
 }
 
@@ -133,13 +141,21 @@ class SyntheticWorld {
   }
 
   // Applies a base command for dt seconds (kinematic, in substeps), counting contacts.
+  // The encoders follow the base's actual motion (as in the MuJoCo world): a base held
+  // by glass does not move, and neither do its wheels.
   void Apply(const BaseVelocity& v, double dt) {
     const auto wheel = localization::InverseKinematics(v, {});
-    for (int i = 0; i < 4; ++i) wheel_angles_[i] += wheel[i] * dt;
     constexpr int kSteps = 5;
     bool touching = false;
     for (int k = 0; k < kSteps; ++k) {
-      pose_ = localization::Compose(pose_, localization::ExpTwist(Eigen::Vector3d(v.forward, v.lateral, v.yaw_rate) * dt / kSteps));
+      const Eigen::Vector3d next =
+          localization::Compose(pose_, localization::ExpTwist(Eigen::Vector3d(v.forward, v.lateral, v.yaw_rate) * dt / kSteps));
+      if (!layout_.glass.empty() && OutlineDistance(next, [&](const Eigen::Vector2d& p) { return DistanceToGlass(p); }) <= 0.0) {
+        ++glass_blocks_;  // the base pushes against the glass and does not move
+        continue;
+      }
+      pose_ = next;
+      for (int i = 0; i < 4; ++i) wheel_angles_[i] += wheel[i] * dt / kSteps;
       const double clearance = Clearance();
       min_clearance_ = std::min(min_clearance_, clearance);
       if (clearance <= 0.0) touching = true;
@@ -154,6 +170,12 @@ class SyntheticWorld {
   double Clearance() const {
     const double reach = std::hypot(kHalfLength, kHalfWidth) + 0.3;
     if (DistanceToObstacles(pose_.head<2>()) > reach) return DistanceToObstacles(pose_.head<2>()) - reach + 0.3;
+    return OutlineDistance(pose_, [&](const Eigen::Vector2d& p) { return DistanceToObstacles(p); });
+  }
+
+  // The least of distance(p) over the base outline at `pose`, both corners of every side.
+  template <typename Distance>
+  static double OutlineDistance(const Eigen::Vector3d& pose, Distance&& distance) {
     double best = std::numeric_limits<double>::infinity();
     const int n = 24;
     for (int s = 0; s < 4; ++s) {
@@ -166,8 +188,24 @@ class SyntheticWorld {
           case 2: local = {t * kHalfLength, kHalfWidth}; break;
           default: local = {t * kHalfLength, -kHalfWidth}; break;
         }
-        best = std::min(best, DistanceToObstacles(localization::TransformPoint(pose_, local)));
+        best = std::min(best, distance(localization::TransformPoint(pose, local)));
       }
+    }
+    return best;
+  }
+
+  double DistanceToGlass(const Eigen::Vector2d& p) const { return DistanceToSegments(layout_.glass, p); }
+  int glass_blocks() const { return glass_blocks_; }
+
+  static double DistanceToSegments(const std::vector<WallSegment>& walls, const Eigen::Vector2d& p) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& w : walls) {
+      const Eigen::Vector2d u = (w.b - w.a).normalized();
+      const Eigen::Vector2d d = p - w.a;
+      const double along = d.dot(u);
+      const double across = std::abs(d.x() * u.y() - d.y() * u.x());
+      const double len = (w.b - w.a).norm();
+      best = std::min(best, std::hypot(std::max({0.0, -along, along - len}), std::max(0.0, across - w.thickness / 2)));
     }
     return best;
   }
@@ -233,6 +271,7 @@ class SyntheticWorld {
   std::array<double, 4> wheel_angles_{};
   double time_ = 0.0;
   int contacts_ = 0;
+  int glass_blocks_ = 0;
   bool was_touching_ = false;
   double min_clearance_ = std::numeric_limits<double>::infinity();
   std::mt19937 rng_;
