@@ -3,6 +3,11 @@
 // sits beside two baselines run on the same houses in the same run: nearest-frontier goal
 // choice, and the source report's strategy (goal = the frontier cell nearest the lidar point
 // straight ahead; A* over a visibility graph of inflated wall corners).
+//
+// Compute per tick is given twice: the wall time of Observe + Act (the autonomy's own
+// last_tick_ms), and the CPU time the thread spent in them (CLOCK_THREAD_CPUTIME_ID). On
+// a shared 2-core machine under load the wall figure's tail is the scheduler's (a
+// preempted tick waits a 4 ms time slice or more), the CPU figure is the work itself.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -10,6 +15,8 @@
 #include <cstdlib>
 #include <string>
 #include <vector>
+
+#include <time.h>
 
 #include "server/autonomy/autonomy.h"
 #include "sim/scenario/generator.h"
@@ -24,6 +31,13 @@ namespace youbot::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// CPU time of the calling thread, ms.
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
+}
 
 // The generated houses (fixed seeds): those of tests/e2e/test_explore.py, and seed 7 of
 // tests/e2e/test_scenarios.py (explore_seeds.py).
@@ -75,7 +89,10 @@ struct RunResult {
   double coverage_at[3] = {0, 0, 0};  // at 60, 120, 180 s
   double contacts = 0.0;
   double plan_p50 = 0.0, plan_p99 = 0.0;  // ms per global plan
-  double tick_p50 = 0.0, tick_p99 = 0.0;  // ms per Observe+Act
+  double tick_p50 = 0.0, tick_p99 = 0.0;  // ms per Observe+Act, wall time
+  double tick_max = 0.0;
+  double cpu_p50 = 0.0, cpu_p99 = 0.0, cpu_max = 0.0;  // ms per Observe+Act, thread CPU time
+  double cpu_over_5ms = 0.0;   // fraction of ticks above 5 ms of CPU time
   double wall = 0.0;           // s of wall time for the run
 };
 
@@ -104,18 +121,22 @@ RunResult RunOne(const sim::Scenario& scenario, const sim::OccupancyTruth& truth
   sim::SimRobotIO io(*world);
   autonomy::Autonomy autonomy(autonomy::LocalizationMode::kGpsAlways, options);
   std::vector<double> ticks;
+  std::vector<double> cpu_ticks;
   double contacts_seen = 0.0;
   const auto start = Clock::now();
   bool started = false;
   int checkpoint = 0;
   while (world->time() < time_limit && !world->diverged()) {
     const autonomy::SensorFrame& sensors = io.Tick();
+    const double cpu_start = ThreadCpuMs();
     autonomy.Observe(sensors);
     if (!started) {
       autonomy.StartExplore({});
       started = true;
     }
-    io.Command(autonomy.Act(sensors));
+    const autonomy::CommandFrame command = autonomy.Act(sensors);
+    cpu_ticks.push_back(ThreadCpuMs() - cpu_start);
+    io.Command(command);
     ticks.push_back(autonomy.last_tick_ms());
     if (autonomy.status().state != autonomy::BehaviorState::kRunning) break;
     io.StepControlPeriod();
@@ -142,6 +163,14 @@ RunResult RunOne(const sim::Scenario& scenario, const sim::OccupancyTruth& truth
   r.plan_p99 = Quantile(autonomy.planning_times_ms(), 0.99);
   r.tick_p50 = Quantile(ticks, 0.5);
   r.tick_p99 = Quantile(ticks, 0.99);
+  r.tick_max = Quantile(ticks, 1.0);
+  r.cpu_p50 = Quantile(cpu_ticks, 0.5);
+  r.cpu_p99 = Quantile(cpu_ticks, 0.99);
+  r.cpu_max = Quantile(cpu_ticks, 1.0);
+  r.cpu_over_5ms = cpu_ticks.empty() ? 0.0
+                                     : static_cast<double>(std::count_if(cpu_ticks.begin(), cpu_ticks.end(),
+                                                                         [](double t) { return t > 5.0; })) /
+                                           static_cast<double>(cpu_ticks.size());
   return r;
 }
 
@@ -179,9 +208,12 @@ bool RunExplore(const BenchOptions& options) {
                    house.name.c_str(), kConfigs[c].name,
                    runs[c].succeeded ? "done" : (runs[c].finished ? "failed" : "time limit"), runs[c].time,
                    runs[c].coverage, runs[c].contacts, runs[c].wall);
-      std::fprintf(stderr, "explore bench: %s, %s: tick p50 %.3f ms, p99 %.3f ms; plan p50 %.2f ms, p99 %.2f ms\n",
-                   house.name.c_str(), kConfigs[c].name, runs[c].tick_p50, runs[c].tick_p99, runs[c].plan_p50,
-                   runs[c].plan_p99);
+      std::fprintf(stderr,
+                   "explore bench: %s, %s: tick p50 %.3f ms, p99 %.3f ms, max %.2f ms; CPU p50 %.3f ms, p99 %.3f ms, "
+                   "max %.2f ms, %.2f%% over 5 ms; plan p50 %.2f ms, p99 %.2f ms\n",
+                   house.name.c_str(), kConfigs[c].name, runs[c].tick_p50, runs[c].tick_p99, runs[c].tick_max,
+                   runs[c].cpu_p50, runs[c].cpu_p99, runs[c].cpu_max, 100.0 * runs[c].cpu_over_5ms,
+                   runs[c].plan_p50, runs[c].plan_p99);
       ok = ok && runs[c].time > 0.0;
     }
     if (configs < 3) continue;
@@ -205,6 +237,11 @@ bool RunExplore(const BenchOptions& options) {
     add("planning time per replan p99", "ms", [](const RunResult& r) { return r.plan_p99; });
     add("autonomy compute per tick p50", "ms", [](const RunResult& r) { return r.tick_p50; });
     add("autonomy compute per tick p99", "ms", [](const RunResult& r) { return r.tick_p99; });
+    add("autonomy compute per tick max", "ms", [](const RunResult& r) { return r.tick_max; });
+    add("autonomy CPU time per tick p50", "ms", [](const RunResult& r) { return r.cpu_p50; });
+    add("autonomy CPU time per tick p99", "ms", [](const RunResult& r) { return r.cpu_p99; });
+    add("autonomy CPU time per tick max", "ms", [](const RunResult& r) { return r.cpu_max; });
+    add("ticks over 5 ms of CPU time", "%", [](const RunResult& r) { return 100 * r.cpu_over_5ms; });
     table.Print();
     all.push_back({runs[0], runs[1], runs[2]});
   }
@@ -248,6 +285,21 @@ bool RunExplore(const BenchOptions& options) {
   over("sim time to finish, worst", "s", [](const std::vector<RunResult>& rs) {
     double t = 0;
     for (const auto& r : rs) t = std::max(t, r.time);
+    return t;
+  });
+  over("autonomy compute per tick p99, worst house", "ms", [](const std::vector<RunResult>& rs) {
+    double t = 0;
+    for (const auto& r : rs) t = std::max(t, r.tick_p99);
+    return t;
+  });
+  over("autonomy CPU time per tick p99, worst house", "ms", [](const std::vector<RunResult>& rs) {
+    double t = 0;
+    for (const auto& r : rs) t = std::max(t, r.cpu_p99);
+    return t;
+  });
+  over("planning time per replan p99, worst house", "ms", [](const std::vector<RunResult>& rs) {
+    double t = 0;
+    for (const auto& r : rs) t = std::max(t, r.plan_p99);
     return t;
   });
   over("path length, mean", "m", [](const std::vector<RunResult>& rs) {
