@@ -185,6 +185,13 @@ BaseVelocity HolonomicPathFollower::Compute(const Eigen::Vector3d& pose, const B
   } else {
     desired_yaw = LookHeading(position, yaw);
   }
+  // Travel more than max_travel_bearing off the wanted heading (on the last stretch the
+  // base keeps its yaw or turns to look_at): turn until the travel is on the side instead,
+  // or the blind-sector limit below would hold the base still for good.
+  if (world_velocity.norm() > 1e-9) {
+    const double off = WrapAngle(std::atan2(world_velocity.y(), world_velocity.x()) - desired_yaw);
+    if (std::abs(off) > options_.max_travel_bearing) desired_yaw += off - std::copysign(std::numbers::pi / 2, off);
+  }
   desired.yaw_rate = YawRate(desired_yaw, yaw, clearance);
   // Never into the lidar's blind rear sector: the base turns first.
   if (world_velocity.norm() > 1e-9) {

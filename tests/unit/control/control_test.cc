@@ -219,6 +219,23 @@ TEST(PathFollower, DrivesSidewaysRatherThanTurningAndNeverIntoTheBlindSector) {
   EXPECT_LE(behind.max_travel_bearing, behind_follower.options().blind_bearing + 1e-6);
 }
 
+TEST(PathFollower, TurnsWhenTheLastStretchLiesInTheBlindSector) {
+  // A path shorter than face_travel_distance whose end lies behind the base (a transfer
+  // leg's last 0.45 m to a staging pose): the base used to keep its yaw there, and the
+  // blind-sector limit held it still for good. It must turn and arrive.
+  HolonomicPathFollower follower;
+  ASSERT_LT(0.45, follower.options().face_travel_distance);
+  const FollowResult r = Follow(&follower, {{0, 0}, {-0.45, 0.05}}, {0, 0, 0.2});
+  ASSERT_TRUE(r.reached);
+  EXPECT_LE(r.max_travel_bearing, follower.options().blind_bearing + 1e-6);
+  EXPECT_NEAR(r.poses.back().x(), -0.45, follower.options().goal_tolerance);
+  // Also with a target to look at that lies the other way.
+  HolonomicPathFollower looking;
+  const FollowResult l = Follow(&looking, {{0, 0}, {-0.45, 0.0}}, {0, 0, 0}, 10.0, 60.0, Eigen::Vector2d(3, 0));
+  ASSERT_TRUE(l.reached);
+  EXPECT_LE(l.max_travel_bearing, looking.options().blind_bearing + 1e-6);
+}
+
 TEST(PathFollower, TurnsToLookAtTheTargetAtTheEnd) {
   HolonomicPathFollower follower;
   // Arrive facing east; the target lies to the west, behind the base.
