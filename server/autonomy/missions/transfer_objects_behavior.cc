@@ -185,6 +185,7 @@ void TransferObjectsBehavior::TravelTo(Site site, double bearing) {
   site_ = site;
   bearing_ = bearing;
   plans_ = 0;
+  leg_best_ = 1e9;
   if (leave) {
     phase_ = Phase::kUndocking;
     phase_time_ = -1.0;
@@ -773,6 +774,14 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
       }
       command.base = follower_.Compute(input.pose, input.previous, costmap.DistanceAt(position), input.dt);
       const double remaining = follower_.state().remaining;
+      // The replan budget counts replans without progress: stuck_progress closer to the
+      // staging pose than ever on this leg gives the leg its budget back.
+      if (leg_best_ > 1e8) {
+        leg_best_ = remaining;
+      } else if (remaining < leg_best_ - options_.stuck_progress) {
+        leg_best_ = remaining;
+        plans_ = std::min(plans_, 1);
+      }
       if (remaining < best_remaining_ - options_.stuck_progress) {
         best_remaining_ = remaining;
         progress_time_ = input.time;

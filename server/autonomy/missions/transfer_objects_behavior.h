@@ -131,7 +131,7 @@ struct TransferObjectsOptions {
   int max_place_spots = 24;       // spots tried per placement
   double stuck_timeout = 8.0;     // s without stuck_progress while approaching
   double stuck_progress = 0.15;   // m
-  int max_plans = 6;              // plans per leg before it fails
+  int max_plans = 6;              // plans per leg without stuck_progress towards its end before it fails
   double escape_radius = 0.35;    // m
   double cancel_timeout = 20.0;   // s for the arm to stow after Cancel()
   double max_duration = 0.0;      // s of sim time, 0 = no limit
@@ -234,7 +234,8 @@ class TransferObjectsBehavior {
   bool first_bearing_pending_ = false;  // no prior object: dock on the robot's side
   double source_bearing_ = 0.0;  // the source dock bearing of the last pick
   Eigen::Vector3d undock_target_ = Eigen::Vector3d::Zero();
-  int plans_ = 0;
+  int plans_ = 0;                // plans on this leg since it last made progress
+  double leg_best_ = 1e9;         // m, the least path remaining on this leg
   std::optional<Eigen::Vector2d> goal_;
   Eigen::Vector3d staging_ = Eigen::Vector3d::Zero();
   double progress_time_ = 0.0;

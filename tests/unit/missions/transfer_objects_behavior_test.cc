@@ -1,8 +1,16 @@
 // TransferObjectsBehavior on synthetic frames: requests that cannot run fail at once with a
-// reason, and Cancel() makes the arm safe before the behaviour reports kCanceled.
+// reason, Cancel() makes the arm safe before the behaviour reports kCanceled, and the
+// navigation legs reach the staging pose in a kinematic world (tests/unit/autonomy's
+// SyntheticWorld, mapped with the default costmap): a staging pose behind the base, and
+// a leg whose replans outnumber max_plans while the base keeps getting closer.
 #include "server/autonomy/missions/transfer_objects_behavior.h"
 
+#include <cmath>
+#include <numbers>
+
 #include <gtest/gtest.h>
+
+#include "tests/unit/autonomy/synthetic_world.h"
 
 namespace youbot::autonomy::missions {
 namespace {
@@ -77,6 +85,119 @@ TEST(TransferObjectsBehaviorTest, CancelWithTheArmOutHomesItFirst) {
   EXPECT_TRUE(opened);
   EXPECT_GT(ticks, 5);
   for (double q : s.arm.joints) EXPECT_NEAR(q, 0.0, 1e-6);
+}
+
+// ---- Navigation legs in a kinematic world ----------------------------------------------
+
+// A 10 x 4 m room, the source table at (8.5, 2), the target at (1.5, 2).
+testing::WorldLayout Room(const Eigen::Vector3d& start) {
+  testing::WorldLayout w;
+  w.min = {0, 0};
+  w.max = {10, 4};
+  testing::AddWall(&w, {0, 0}, {10, 0});
+  testing::AddWall(&w, {10, 0}, {10, 4});
+  testing::AddWall(&w, {10, 4}, {0, 4});
+  testing::AddWall(&w, {0, 4}, {0, 0});
+  w.tables = {{{8.5, 2.0}, 0.4}, {{1.5, 2.0}, 0.4}};
+  w.start = start;
+  return w;
+}
+
+std::vector<TableReport> RoomTables() {
+  std::vector<TableReport> t = Tables();
+  t[0].center = {8.5, 2.0};
+  t[1].center = {1.5, 2.0};
+  return t;
+}
+
+struct LegResult {
+  bool docking = false;  // the leg ended at the staging pose and docking began
+  BehaviorStatus status;
+  int plans = 0;         // plan_version changes while approaching
+  double distance = 0.0; // m from the base to the source's staging ring at the end
+};
+
+// Maps the room, then ticks the behaviour on the
+// kinematic base (GPS pose) until it starts docking, ends, or `limit` s pass.
+LegResult RunLeg(const TransferObjectsOptions& options, const Eigen::Vector3d& start, double limit) {
+  mapping::Mapper mapper;
+  // As after an exploration: scans all round from a few places, the base's own footprint
+  // seen from elsewhere (only the table tops stay unknown, and the tables' far sides).
+  for (const Eigen::Vector2d& at : {Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(3.0, 3.0), Eigen::Vector2d(5.5, 1.0),
+                                    Eigen::Vector2d(5.5, 3.0), Eigen::Vector2d(7.0, 0.8), Eigen::Vector2d(7.0, 3.2)}) {
+    for (int k = 0; k < 8; ++k) {
+      testing::SyntheticWorld look(Room({at.x(), at.y(), k * std::numbers::pi / 4}));
+      const SensorFrame f = look.Sensors();
+      mapper.Insert(*f.scan, look.pose());
+    }
+    mapper.ClearFootprint({at.x(), at.y(), 0.0});
+  }
+  testing::SyntheticWorld world(Room(start));
+  TransferObjectsBehavior b(options, RoomTables(), {"table-1", "table-2"}, 0.0);
+  LegResult r;
+  BaseVelocity previous;
+  uint64_t version = b.plan_version();
+  for (int tick = 0; tick * 0.05 < limit && b.status().state == BehaviorState::kRunning; ++tick) {
+    SensorFrame s = world.Sensors();
+    mapper.Insert(*s.scan, world.pose());
+    TransferTickInput input;
+    input.time = world.time();
+    input.pose = world.pose();
+    input.previous = previous;
+    input.measured = previous;
+    input.sensors = &s;
+    const CommandFrame c = b.Tick(input, mapper);
+    if (b.plan_version() != version) {
+      version = b.plan_version();
+      if (b.goal()) ++r.plans;
+    }
+    if (b.status().phase == "docking") {
+      r.docking = true;
+      break;
+    }
+    world.Apply(c.base, 0.05);
+    previous = c.base;
+  }
+  r.status = b.status();
+  r.distance = (world.pose().head<2>() - Eigen::Vector2d(8.5, 2.0)).norm();
+  return r;
+}
+
+TEST(TransferObjectsBehaviorTest, ReachesAStagingPoseThatLiesBehindTheBase) {
+  // The first dock faces the robot's side of the source table; its staging pose (0.35 m
+  // out) lies about 0.45 m behind a base that faces away from the table. The last stretch
+  // of a path is shorter than the follower's face_travel_distance: the base used to keep
+  // its yaw there and the blind-sector limit held it still until the replans ran out.
+  const LegResult r = RunLeg({}, {7.1, 2.1, std::numbers::pi}, 60.0);
+  EXPECT_TRUE(r.docking) << r.status.phase << ": " << r.status.error;
+  EXPECT_EQ(r.status.state, BehaviorState::kRunning) << r.status.error;
+}
+
+TEST(TransferObjectsBehaviorTest, ReplansWhileTheBaseGetsCloserDoNotSpendTheBudget) {
+  // A stuck_timeout shorter than the time to cover stuck_progress at speed: the leg
+  // replans every second or so while the base drives steadily to the source. The budget
+  // (max_plans) counts replans without progress: these must not fail the leg.
+  TransferObjectsOptions o;
+  o.stuck_timeout = 1.0;
+  o.stuck_progress = 0.6;
+  o.max_plans = 3;
+  const LegResult r = RunLeg(o, {2.5, 0.8, 0.0}, 120.0);
+  EXPECT_GT(r.plans, o.max_plans) << "the leg must replan more often than the budget";
+  EXPECT_TRUE(r.docking) << r.status.phase << ": " << r.status.error;
+  EXPECT_EQ(r.status.state, BehaviorState::kRunning) << r.status.error;
+}
+
+TEST(TransferObjectsBehaviorTest, ReplansWithoutProgressStillFailTheLeg) {
+  // The budget still ends a leg that gets nowhere: a stuck_progress the base can never
+  // make within stuck_timeout (it stops short, held by the tiny speed limit).
+  TransferObjectsOptions o;
+  o.follower.limits.max_speed = 0.01;
+  o.stuck_timeout = 1.0;
+  o.max_plans = 3;
+  const LegResult r = RunLeg(o, {2.5, 0.8, 0.0}, 120.0);
+  EXPECT_FALSE(r.docking);
+  EXPECT_EQ(r.status.state, BehaviorState::kFailed);
+  EXPECT_NE(r.status.error.find("no path to the source table"), std::string::npos) << r.status.error;
 }
 
 }  // namespace
