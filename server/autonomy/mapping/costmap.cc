@@ -72,32 +72,45 @@ InflationCostmap::InflationCostmap(const CostmapOptions& options) : options_(opt
 
 void InflationCostmap::CountUnknown(const LogOddsGrid& grid) {
   unknown_kernel_.clear();
+  unknown_half_.clear();
   unknown_count_.clear();
   if (!(options_.unknown_radius > 0.0)) return;
   const double r = options_.unknown_radius / geometry_.resolution;
   const int reach = static_cast<int>(std::floor(r + 1e-9));
-  std::vector<int> half(2 * reach + 1);
+  unknown_half_.resize(2 * reach + 1);
   for (int dy = -reach; dy <= reach; ++dy) {
-    half[dy + reach] = static_cast<int>(std::floor(std::sqrt(std::max(0.0, r * r - dy * dy)) + 1e-9));
-    for (int dx = -half[dy + reach]; dx <= half[dy + reach]; ++dx) unknown_kernel_.emplace_back(dx, dy);
-  }
-  // Row prefix sums of unknown cells, then each disc row by two lookups.
-  const int w = geometry_.width, h = geometry_.height;
-  std::vector<int> prefix(static_cast<size_t>(w + 1) * h, 0);
-  for (int y = 0; y < h; ++y) {
-    int* row = prefix.data() + static_cast<size_t>(y) * (w + 1);
-    for (int x = 0; x < w; ++x) row[x + 1] = row[x] + (grid.IsUnknown(geometry_.Index(x, y)) ? 1 : 0);
+    unknown_half_[dy + reach] = static_cast<int>(std::floor(std::sqrt(std::max(0.0, r * r - dy * dy)) + 1e-9));
+    for (int dx = -unknown_half_[dy + reach]; dx <= unknown_half_[dy + reach]; ++dx) {
+      unknown_kernel_.emplace_back(dx, dy);
+    }
   }
   unknown_count_.assign(geometry_.size(), 0);
-  for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
+  CountUnknownIn(grid, CellBox{{0, 0}, {geometry_.width - 1, geometry_.height - 1}});
+}
+
+void InflationCostmap::CountUnknownIn(const LogOddsGrid& grid, const CellBox& box) {
+  if (unknown_count_.empty() || box.empty()) return;
+  const int reach = static_cast<int>(unknown_half_.size() / 2);
+  const int w = geometry_.width, h = geometry_.height;
+  // Row prefix sums of unknown cells over the box grown by the reach, then each disc row
+  // by two lookups.
+  const CellBox source = box.Grown(reach).Clipped(w, h);
+  const int sw = source.width();
+  std::vector<int> prefix(static_cast<size_t>(sw + 1) * source.height(), 0);
+  for (int y = source.min.y(); y <= source.max.y(); ++y) {
+    int* row = prefix.data() + static_cast<size_t>(y - source.min.y()) * (sw + 1);
+    const int base = geometry_.Index(source.min.x(), y);
+    for (int x = 0; x < sw; ++x) row[x + 1] = row[x] + (grid.IsUnknown(base + x) ? 1 : 0);
+  }
+  for (int y = box.min.y(); y <= box.max.y(); ++y) {
+    for (int x = box.min.x(); x <= box.max.x(); ++x) {
       int count = 0;
       for (int dy = -reach; dy <= reach; ++dy) {
         const int yy = y + dy;
         if (yy < 0 || yy >= h) continue;
-        const int* row = prefix.data() + static_cast<size_t>(yy) * (w + 1);
-        const int x0 = std::max(0, x - half[dy + reach]);
-        const int x1 = std::min(w, x + half[dy + reach] + 1);
+        const int* row = prefix.data() + static_cast<size_t>(yy - source.min.y()) * (sw + 1);
+        const int x0 = std::max(0, x - unknown_half_[dy + reach]) - source.min.x();
+        const int x1 = std::min(w, x + unknown_half_[dy + reach] + 1) - source.min.x();
         count += row[x1] - row[x0];
       }
       unknown_count_[geometry_.Index(x, y)] = static_cast<uint16_t>(count);
@@ -125,6 +138,78 @@ void InflationCostmap::Rebuild(const LogOddsGrid& grid) {
   ++version_;
 }
 
+namespace {
+
+// The cells of `outer` outside `inner` (a sub-box of it), as up to four boxes.
+std::vector<CellBox> Ring(const CellBox& outer, const CellBox& inner) {
+  if (inner.empty()) return {outer};
+  std::vector<CellBox> out;
+  auto add = [&](const CellBox& b) {
+    if (!b.empty()) out.push_back(b);
+  };
+  add({outer.min, {outer.max.x(), inner.min.y() - 1}});
+  add({{outer.min.x(), inner.max.y() + 1}, outer.max});
+  add({{outer.min.x(), inner.min.y()}, {inner.min.x() - 1, inner.max.y()}});
+  add({{inner.max.x() + 1, inner.min.y()}, {outer.max.x(), inner.max.y()}});
+  return out;
+}
+
+}  // namespace
+
+void InflationCostmap::Grow(const LogOddsGrid& grid) {
+  const GridGeometry& ng = grid.geometry();
+  const GridGeometry og = geometry_;
+  const Eigen::Vector2d shift = (og.origin - ng.origin) / ng.resolution;
+  const Eigen::Vector2i offset(static_cast<int>(std::lround(shift.x())), static_cast<int>(std::lround(shift.y())));
+  const bool extends = og.size() > 0 && ng.resolution == og.resolution && offset.x() >= 0 && offset.y() >= 0 &&
+                       std::abs(shift.x() - offset.x()) < 1e-6 && std::abs(shift.y() - offset.y()) < 1e-6 &&
+                       offset.x() + og.width <= ng.width && offset.y() + og.height <= ng.height &&
+                       distance_.size() == static_cast<size_t>(og.size());
+  if (!extends) {
+    Rebuild(grid);
+    return;
+  }
+  geometry_ = ng;
+  grid_geometry_version_ = grid.geometry_version();
+  const float cap = static_cast<float>(options_.inflation_radius);
+  std::vector<float> distance(ng.size(), cap);
+  std::vector<uint8_t> cost(ng.size(), kUnknown);
+  std::vector<uint16_t> count(unknown_count_.empty() ? 0 : ng.size(), 0);
+  for (int y = 0; y < og.height; ++y) {
+    const int src = y * og.width;
+    const int dst = ng.Index(offset.x(), offset.y() + y);
+    std::copy_n(distance_.begin() + src, og.width, distance.begin() + dst);
+    std::copy_n(cost_.begin() + src, og.width, cost.begin() + dst);
+    if (!count.empty()) std::copy_n(unknown_count_.begin() + src, og.width, count.begin() + dst);
+  }
+  distance_ = std::move(distance);
+  cost_ = std::move(cost);
+  unknown_count_ = std::move(count);
+  const CellBox all{{0, 0}, {ng.width - 1, ng.height - 1}};
+  const CellBox old_box{offset, offset + Eigen::Vector2i(og.width - 1, og.height - 1)};
+  // Distances: only the new cells (no obstacle was added, so the old ones keep theirs).
+  for (const CellBox& b : Ring(all, old_box)) RecomputeDistances(grid, b);
+  // Unknown tallies and costs: the new cells and the old ones near the old edge.
+  const int reach = unknown_half_.empty() ? 0 : static_cast<int>(unknown_half_.size() / 2);
+  const CellBox inner{old_box.min.array() + reach, old_box.max.array() - reach};
+  for (const CellBox& b : Ring(all, inner.empty() ? CellBox{} : inner)) {
+    CountUnknownIn(grid, b);
+    RecomputeCosts(grid, b);
+  }
+  ++version_;
+}
+
+void InflationCostmap::EnsureKernels() {
+  if (!kernel_.empty()) return;
+  const int radius = static_cast<int>(std::ceil(options_.inflation_radius / geometry_.resolution));
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const float d = static_cast<float>(std::hypot(dx, dy) * geometry_.resolution);
+      if (d < options_.inflation_radius) kernel_.push_back({dx, dy, d});
+    }
+  }
+}
+
 void InflationCostmap::Update(const LogOddsGrid& grid, const ObstacleChanges& obstacle_changes,
                               const CellBox& state_changes) {
   if (grid.geometry_version() != grid_geometry_version_ || !(grid.geometry() == geometry_)) {
@@ -133,14 +218,7 @@ void InflationCostmap::Update(const LogOddsGrid& grid, const ObstacleChanges& ob
   }
   if (obstacle_changes.empty() && state_changes.empty()) return;
   const int radius = static_cast<int>(std::ceil(options_.inflation_radius / geometry_.resolution));
-  if (kernel_.empty()) {
-    for (int dy = -radius; dy <= radius; ++dy) {
-      for (int dx = -radius; dx <= radius; ++dx) {
-        const float d = static_cast<float>(std::hypot(dx, dy) * geometry_.resolution);
-        if (d < options_.inflation_radius) kernel_.push_back({dx, dy, d});
-      }
-    }
-  }
+  EnsureKernels();
   constexpr int kTile = 8;
   std::vector<int64_t> tiles;
   for (int i : obstacle_changes.removed) {

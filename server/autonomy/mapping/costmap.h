@@ -24,8 +24,14 @@
 // disc (radius inflation_radius) into the distance field, a min per cell; a removed one
 // makes the distance transform rerun around it: in each 8 x 8 tile holding removals,
 // grown by the radius (reading obstacles a further radius out). Costs are then recomputed in the box
-// of all changes grown by the radius and in the state-change box. Growth of the grid
-// recomputes all.
+// of all changes grown by the radius and in the state-change box.
+//
+// Growth of the grid (LogOddsGrid::EnsureContains: the old cells keep their place, the
+// new ones are unknown) shifts the arrays into the new geometry and recomputes only what
+// the new cells can change: distances in the new cells (no new obstacle, so the old
+// cells keep theirs), unknown tallies in the new cells and in the old cells within
+// unknown_radius of the old edge, costs in both. A geometry that is no whole-cell
+// extension of the old one (another resolution, a smaller grid) recomputes all.
 #ifndef YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
 #define YOUBOT_SERVER_AUTONOMY_MAPPING_COSTMAP_H_
 
@@ -63,6 +69,10 @@ class InflationCostmap {
   void Update(const LogOddsGrid& grid, const ObstacleChanges& obstacle_changes, const CellBox& state_changes);
   // Recomputes everything.
   void Rebuild(const LogOddsGrid& grid);
+  // Follows the grid's growth (see above); recomputes everything when the grid's new
+  // geometry does not extend the costmap's by whole cells. Needs no pending changes:
+  // call it right after the growth, before further updates of the grid.
+  void Grow(const LogOddsGrid& grid);
 
   const CostmapOptions& options() const { return options_; }
   const GridGeometry& geometry() const { return geometry_; }
@@ -86,6 +96,9 @@ class InflationCostmap {
   void RecomputeDistances(const LogOddsGrid& grid, const CellBox& box);
   void RecomputeCosts(const LogOddsGrid& grid, const CellBox& box);
   void CountUnknown(const LogOddsGrid& grid);
+  // Recomputes the unknown tally of the cells in `box`.
+  void CountUnknownIn(const LogOddsGrid& grid, const CellBox& box);
+  void EnsureKernels();
   uint8_t CostFor(float distance) const;
 
   CostmapOptions options_;
@@ -101,6 +114,7 @@ class InflationCostmap {
   };
   std::vector<KernelCell> kernel_;  // the disc of radius inflation_radius, in cells
   std::vector<Eigen::Vector2i> unknown_kernel_;  // the disc of radius unknown_radius
+  std::vector<int> unknown_half_;  // half-width of that disc's row dy, at dy + reach
   std::vector<uint16_t> unknown_count_;
   uint64_t version_ = 0;
   // Scratch for the distance transform.

@@ -14,7 +14,13 @@ void Mapper::SyncCostmap() {
   const ObstacleChanges obstacles = grid_.TakeObstacleChanges();
   const CellBox states = grid_.TakeStateChanges();
   if (grid_.geometry_version() != synced_geometry_) {
-    costmap_.Rebuild(grid_);
+    // Right after a growth nothing changed yet: the costmap shifts its arrays. Changes
+    // after a growth (not made by this class) need a full recompute.
+    if (obstacles.empty() && states.empty()) {
+      costmap_.Grow(grid_);
+    } else {
+      costmap_.Rebuild(grid_);
+    }
     synced_geometry_ = grid_.geometry_version();
     const GridGeometry& g = grid_.geometry();
     pending_state_changes_ = CellBox{{0, 0}, {g.width - 1, g.height - 1}};
@@ -25,14 +31,19 @@ void Mapper::SyncCostmap() {
 }
 
 void Mapper::Insert(const LidarScan& scan, const Eigen::Vector3d& pose) {
-  inserter_.Insert(scan, pose, &grid_);
+  const ScanPoints points = ProjectScan(scan, pose, options_.inserter.min_range);
+  if (!points.ends.empty()) {
+    const auto [lo, hi] = ScanBounds(points);
+    if (grid_.EnsureContains(lo, hi)) SyncCostmap();
+  }
+  inserter_.Insert(points, &grid_);
   SyncCostmap();
 }
 
 void Mapper::ClearFootprint(const Eigen::Vector3d& pose) {
   const double r = options_.footprint_clear_radius;
   const Eigen::Vector2d c = pose.head<2>();
-  grid_.EnsureContains(c.array() - r, c.array() + r);
+  if (grid_.EnsureContains(c.array() - r, c.array() + r)) SyncCostmap();
   const GridGeometry& g = grid_.geometry();
   const Eigen::Vector2i lo = g.CellAt(c.array() - r);
   const Eigen::Vector2i hi = g.CellAt(c.array() + r);

@@ -2,7 +2,9 @@
 //
 // Insert() traces a scan into the log-odds grid and brings the costmap up to date in
 // the changed region only. ClearFootprint() marks the cells under the base as free
-// where nothing was seen yet (the base stands there, so they are free).
+// where nothing was seen yet (the base stands there, so they are free). Both grow the
+// grid first, when needed, and let the costmap follow the growth before any cell
+// changes (InflationCostmap::Grow shifts its arrays instead of recomputing them).
 #ifndef YOUBOT_SERVER_AUTONOMY_MAPPING_MAPPER_H_
 #define YOUBOT_SERVER_AUTONOMY_MAPPING_MAPPER_H_
 

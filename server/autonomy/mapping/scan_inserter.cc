@@ -32,6 +32,16 @@ ScanPoints ProjectScan(const LidarScan& scan, const Eigen::Vector3d& pose, doubl
   return points;
 }
 
+std::pair<Eigen::Vector2d, Eigen::Vector2d> ScanBounds(const ScanPoints& points) {
+  Eigen::Vector2d lo = points.origin;
+  Eigen::Vector2d hi = points.origin;
+  for (const auto& end : points.ends) {
+    lo = lo.cwiseMin(end);
+    hi = hi.cwiseMax(end);
+  }
+  return {lo, hi};
+}
+
 ScanInserter::ScanInserter(const ScanInserterOptions& options)
     : options_(options), hit_delta_(LogOdds(options.hit_probability)), miss_delta_(LogOdds(options.miss_probability)) {}
 
@@ -41,12 +51,7 @@ bool ScanInserter::Insert(const LidarScan& scan, const Eigen::Vector3d& pose, Lo
 
 bool ScanInserter::Insert(const ScanPoints& points, LogOddsGrid* grid) {
   if (points.ends.empty()) return false;
-  Eigen::Vector2d lo = points.origin;
-  Eigen::Vector2d hi = points.origin;
-  for (const auto& end : points.ends) {
-    lo = lo.cwiseMin(end);
-    hi = hi.cwiseMax(end);
-  }
+  const auto [lo, hi] = ScanBounds(points);
   const bool grew = grid->EnsureContains(lo, hi);
   const GridGeometry& geometry = grid->geometry();
   if (grid->geometry_version() != geometry_version_ || touched_.size() != static_cast<size_t>(geometry.size())) {

@@ -10,6 +10,7 @@
 #define YOUBOT_SERVER_AUTONOMY_MAPPING_SCAN_INSERTER_H_
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -38,6 +39,9 @@ struct ScanPoints {
 // Projects a scan taken with the base at `pose` (x, y, yaw in the map frame).
 // Ranges below min_range or not finite are dropped; no-return rays end at range_max.
 ScanPoints ProjectScan(const LidarScan& scan, const Eigen::Vector3d& pose, double min_range);
+
+// The box [min, max] in metres around the laser and every ray end (empty scan: the laser).
+std::pair<Eigen::Vector2d, Eigen::Vector2d> ScanBounds(const ScanPoints& points);
 
 class ScanInserter {
  public:

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -298,7 +299,93 @@ TEST(Costmap, IncrementalUpdateEqualsRebuild) {
   }
 }
 
+// Every cell of `costmap` equals a costmap rebuilt from `grid`.
+void ExpectEqualsRebuild(const InflationCostmap& costmap, const LogOddsGrid& grid, const std::string& where) {
+  InflationCostmap rebuilt(costmap.options());
+  rebuilt.Rebuild(grid);
+  ASSERT_TRUE(costmap.geometry() == rebuilt.geometry()) << where;
+  for (int i = 0; i < grid.geometry().size(); ++i) {
+    ASSERT_EQ(costmap.cost(i), rebuilt.cost(i)) << where << " cell " << i;
+    ASSERT_NEAR(costmap.distance(i), rebuilt.distance(i), 1e-5) << where << " cell " << i;
+    ASSERT_EQ(costmap.unknown_near(i), rebuilt.unknown_near(i)) << where << " cell " << i;
+  }
+}
+
+TEST(Costmap, GrowthEqualsRebuildOnRandomGrids) {
+  for (uint32_t seed = 1; seed <= 12; ++seed) {
+    std::mt19937 rng(seed);
+    OccupancyGridOptions options;
+    options.initial_half_extent = 1.5;
+    options.growth_margin = std::uniform_real_distribution<double>(0.1, 1.2)(rng);
+    LogOddsGrid grid(options);
+    // Random known cells, free and occupied, some touching the grid's edge.
+    std::bernoulli_distribution known(0.7), wall(0.08);
+    for (int i = 0; i < grid.geometry().size(); ++i) {
+      if (known(rng)) grid.Update(i, wall(rng) ? 10.0f : -10.0f);
+    }
+    InflationCostmap costmap;
+    costmap.Rebuild(grid);
+    grid.TakeObstacleChanges();
+    grid.TakeStateChanges();
+    std::uniform_real_distribution<double> coordinate(-4.0, 4.0);
+    for (int round = 0; round < 4; ++round) {
+      // Grow toward a random point (one side or two), then let the costmap follow.
+      const Eigen::Vector2d p(coordinate(rng), coordinate(rng));
+      if (!grid.EnsureContains(p, p)) continue;
+      costmap.Grow(grid);
+      ExpectEqualsRebuild(costmap, grid, "seed " + std::to_string(seed) + " round " + std::to_string(round));
+      // Then ordinary updates in the new cells and the old ones.
+      const auto& g = grid.geometry();
+      std::uniform_int_distribution<int> cell(0, g.size() - 1);
+      for (int k = 0; k < 200; ++k) grid.Update(cell(rng), wall(rng) ? 10.0f : -10.0f);
+      costmap.Update(grid, grid.TakeObstacleChanges(), grid.TakeStateChanges());
+      ExpectEqualsRebuild(costmap, grid, "update, seed " + std::to_string(seed) + " round " + std::to_string(round));
+    }
+  }
+}
+
+TEST(Costmap, GrowthToAnotherResolutionRecomputesAll) {
+  OccupancyGridOptions fine;
+  fine.initial_half_extent = 1.0;
+  LogOddsGrid grid(fine);
+  for (int i = 0; i < grid.geometry().size(); i += 7) grid.Update(i, 10.0f);
+  InflationCostmap costmap;
+  costmap.Rebuild(grid);
+  OccupancyGridOptions coarse = fine;
+  coarse.resolution = 0.1;
+  LogOddsGrid other(coarse);
+  for (int i = 0; i < other.geometry().size(); i += 5) other.Update(i, -10.0f);
+  costmap.Grow(other);
+  ExpectEqualsRebuild(costmap, other, "other resolution");
+}
+
 // ---- Mapper -----------------------------------------------------------------------------
+
+TEST(Mapper, CostmapEqualsRebuildWhileTheGridGrows) {
+  MapperOptions options;
+  options.grid.initial_half_extent = 2.0;
+  options.grid.growth_margin = 0.5;
+  Mapper mapper(options);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> range(0.5f, 6.0f);
+  int growths = 0;
+  uint64_t geometry = mapper.grid().geometry_version();
+  for (int k = 0; k < 40; ++k) {
+    // The base drives along a line and turns; ranges vary (some past range_max).
+    const Eigen::Vector3d pose(0.15 * k, 0.05 * k, 0.3 * k);
+    LidarScan scan = UniformScan(1.0f, 120);
+    for (float& r : scan.ranges) r = range(rng);
+    mapper.ClearFootprint(pose);
+    mapper.Insert(scan, pose);
+    if (mapper.grid().geometry_version() != geometry) {
+      ++growths;
+      geometry = mapper.grid().geometry_version();
+    }
+    ExpectEqualsRebuild(mapper.costmap(), mapper.grid(), "scan " + std::to_string(k));
+  }
+  EXPECT_GE(growths, 3);
+}
+
 
 TEST(Mapper, KeepsTheCostmapInStepAndClearsTheFootprint) {
   Mapper mapper;
