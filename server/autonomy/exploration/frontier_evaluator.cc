@@ -18,7 +18,6 @@ std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOdd
   const auto& g = costmap.geometry();
   const Eigen::Vector2i robot_cell = g.CellAt(robot);
   if (frontiers.empty() || !g.Contains(robot_cell) || !(grid.geometry() == g)) return candidates;
-  search_.Dijkstra(costmap, g.Index(robot_cell));
 
   if (label_.size() != static_cast<size_t>(g.size())) {
     label_.assign(g.size(), -1);
@@ -30,8 +29,9 @@ std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOdd
     std::fill(stamp_.begin(), stamp_.end(), 0);
     current_ = 1;
   }
-  // Breadth-first from all frontier cells at once, each cell labelled by its cluster.
-  std::vector<int> queue;
+  // 1. Breadth-first from all frontier cells at once, each cell labelled by its cluster.
+  std::vector<int>& queue = queue_;
+  queue.clear();
   for (size_t f = 0; f < frontiers.size(); ++f) {
     for (int c : frontiers[f].cells) {
       stamp_[c] = current_;
@@ -42,25 +42,41 @@ std::vector<FrontierCandidate> FrontierEvaluator::Evaluate(const mapping::LogOdd
   }
   const int max_depth = static_cast<int>(std::ceil(options_.view_radius / g.resolution));
   std::vector<std::vector<int>> viewpoints(frontiers.size());
+  targets_.clear();
+  const int w = g.width;
+  const uint8_t* states = grid.states().data();
+  constexpr uint8_t kFreeState = static_cast<uint8_t>(mapping::CellState::kFree);
   for (size_t head = 0; head < queue.size(); ++head) {
     const int c = queue[head];
-    const int x = c % g.width;
-    const int y = c / g.width;
-    if (depth_[c] > 0 && search_.reached(c) && costmap.IsTraversable(c)) viewpoints[label_[c]].push_back(c);
+    const int x = c % w;
+    const int y = c / w;
+    if (depth_[c] > 0 && costmap.IsTraversable(c)) {
+      viewpoints[label_[c]].push_back(c);
+      targets_.push_back(c);
+    }
     if (depth_[c] >= max_depth) continue;
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int nx = x + dx;
-        const int ny = y + dy;
-        if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= g.width || ny >= g.height) continue;
-        const int n = ny * g.width + nx;
-        if (stamp_[n] == current_ || !grid.IsFree(n)) continue;
+    const int x0 = x > 0 ? -1 : 0, x1 = x + 1 < w ? 1 : 0;
+    const int y0 = y > 0 ? -1 : 0, y1 = y + 1 < g.height ? 1 : 0;
+    for (int dy = y0; dy <= y1; ++dy) {
+      for (int dx = x0; dx <= x1; ++dx) {
+        const int n = c + dy * w + dx;
+        if (stamp_[n] == current_ || states[n] != kFreeState) continue;  // (the cell itself is stamped)
         stamp_[n] = current_;
         label_[n] = label_[c];
         depth_[n] = depth_[c] + 1;
         queue.push_back(n);
       }
     }
+  }
+  // 2. Path lengths from the robot.
+  if (options_.stop_at_viewpoints) {
+    search_.DijkstraToAll(costmap, g.Index(robot_cell), targets_);
+  } else {
+    search_.Dijkstra(costmap, g.Index(robot_cell));
+  }
+  // 3. Only reachable viewpoints count.
+  for (auto& cells : viewpoints) {
+    cells.erase(std::remove_if(cells.begin(), cells.end(), [&](int c) { return !search_.reached(c); }), cells.end());
   }
   // The unknown cells in the square around a centroid, counted directly (a few thousand
   // reads per cluster, cheaper than a table over the whole grid).

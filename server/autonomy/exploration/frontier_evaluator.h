@@ -1,12 +1,18 @@
 // FrontierEvaluator: turns frontier clusters into goal candidates the robot can reach.
 //
-// One Dijkstra from the robot over the costmap gives the path length to every
-// reachable cell. A breadth-first search from the frontier cells, through known
-// non-occupied cells up to `view_radius`, finds for each cluster the reachable cells
-// near it (its viewpoints); the one with the shortest path is the cluster's goal. A
-// cluster with no reachable viewpoint outside the blacklist is not a candidate. The
-// expected information gain of a cluster is the unknown area within `gain_radius` of
-// its centroid.
+// Steps:
+//   1. A breadth-first search from the frontier cells, through known free cells up to
+//      `view_radius`, labels the traversable cells near each cluster (its viewpoint
+//      cells).
+//   2. One Dijkstra from the robot over the costmap gives the path length to them; it
+//      stops once every viewpoint cell is settled (`stop_at_viewpoints`; the cells
+//      beyond the farthest one are never needed), else it covers every reachable cell.
+//   3. A cluster's viewpoints are its reachable viewpoint cells outside the blacklist;
+//      the one with the shortest path is its goal. A cluster with none is no candidate.
+//   4. The expected information gain of a cluster is the unknown area within
+//      `gain_radius` of its centroid.
+// The result does not depend on stop_at_viewpoints; the field() read by the planner
+// holds final distances for every viewpoint either way.
 #ifndef YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_
 #define YOUBOT_SERVER_AUTONOMY_EXPLORATION_FRONTIER_EVALUATOR_H_
 
@@ -27,9 +33,10 @@ struct FrontierEvaluatorOptions {
   double view_radius = 0.8;   // m, a viewpoint is at most this far (in steps) from its frontier
   double gain_radius = 1.5;   // m, half-size of the square counted for information gain
   int max_viewpoints = 64;    // kept per cluster, evenly spread
+  bool stop_at_viewpoints = true;  // the Dijkstra stops once every viewpoint cell is settled
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FrontierEvaluatorOptions, search, view_radius, gain_radius,
-                                                max_viewpoints)
+                                                max_viewpoints, stop_at_viewpoints)
 
 // A place a goal must not be set: within `radius` of `point`.
 struct BlacklistEntry {
@@ -69,6 +76,8 @@ class FrontierEvaluator {
   std::vector<int> label_;
   std::vector<uint16_t> depth_;
   std::vector<uint32_t> stamp_;
+  std::vector<int> queue_;
+  std::vector<int> targets_;
   uint32_t current_ = 0;
 };
 

@@ -29,6 +29,7 @@ void GridSearch::Prepare(const InflationCostmap& costmap, int start) {
     g_.assign(geometry_.size(), kUnreached);
     parent_.assign(geometry_.size(), -1);
     mark_.assign(geometry_.size(), 0);
+    target_.assign(geometry_.size(), 0);
     border_.assign(geometry_.size(), 0);
     for (int y = 0; y < geometry_.height; ++y) {
       for (int x = 0; x < geometry_.width; ++x) {
@@ -39,6 +40,7 @@ void GridSearch::Prepare(const InflationCostmap& costmap, int start) {
   }
   if (++current_ >= 0x7fffffffu) {
     std::fill(mark_.begin(), mark_.end(), 0);
+    std::fill(target_.begin(), target_.end(), 0);
     current_ = 1;
   }
   const double res = geometry_.resolution;
@@ -160,6 +162,28 @@ std::optional<std::vector<int>> GridSearch::AStar(const InflationCostmap& costma
 
 void GridSearch::Dijkstra(const InflationCostmap& costmap, int start, int stop_at, float max_distance) {
   Prepare(costmap, start);
+  int remaining = 0;
+  if (stop_at >= 0 && stop_at < geometry_.size()) {
+    target_[stop_at] = current_;
+    remaining = 1;
+  }
+  RunDijkstra(costmap, start, remaining, max_distance);
+}
+
+void GridSearch::DijkstraToAll(const InflationCostmap& costmap, int start, const std::vector<int>& targets) {
+  Prepare(costmap, start);
+  int remaining = 0;
+  for (int t : targets) {
+    if (t < 0 || t >= geometry_.size() || target_[t] == current_) continue;
+    target_[t] = current_;
+    ++remaining;
+  }
+  // No target: nothing to settle (an empty list does not mean "search everything").
+  if (remaining == 0) return;
+  RunDijkstra(costmap, start, remaining, std::numeric_limits<float>::infinity());
+}
+
+void GridSearch::RunDijkstra(const InflationCostmap& costmap, int start, int remaining, float max_distance) {
   if (border_[start]) return;
   const auto& g = geometry_;
   const int w = g.width;
@@ -178,6 +202,8 @@ void GridSearch::Dijkstra(const InflationCostmap& costmap, int start, int stop_a
   const uint8_t* border = border_.data();
   const uint32_t open = open_mark();
   const uint32_t closed = closed_mark();
+  const uint32_t target = current_;
+  const bool stop = remaining > 0;
   const int r2 = escape_cells_ * escape_cells_;
   g_[start] = 0.0f;
   parent_[start] = -1;
@@ -193,7 +219,7 @@ void GridSearch::Dijkstra(const InflationCostmap& costmap, int start, int stop_a
       if (mark_[cell] == closed) continue;
       mark_[cell] = closed;
       ++expanded_;
-      if (cell == stop_at) {
+      if (stop && target_[cell] == target && --remaining == 0) {
         pending = 0;
         break;
       }

@@ -11,6 +11,8 @@
 //
 // Dijkstra uses Dial's bucket queue (buckets as wide as the cheapest step, which makes
 // it exact), A* a binary heap ordered by g + octile distance (consistent, so exact).
+// Dijkstra can stop once a set of target cells is settled (their distances are then
+// final; cells farther away are left unsettled).
 #ifndef YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_
 #define YOUBOT_SERVER_AUTONOMY_PLANNING_GRID_SEARCH_H_
 
@@ -47,6 +49,9 @@ class GridSearch {
   // distances pass `max_distance`); afterwards distance()/parent() hold it.
   void Dijkstra(const mapping::InflationCostmap& costmap, int start, int stop_at = -1,
                 float max_distance = std::numeric_limits<float>::infinity());
+  // The same, stopping once every cell of `targets` is settled (or the reachable region
+  // is exhausted): afterwards a target is settled exactly when it is reachable.
+  void DijkstraToAll(const mapping::InflationCostmap& costmap, int start, const std::vector<int>& targets);
   // After a search: the path cost to `cell` (kUnreached when unreached) and the path.
   // For Dijkstra, a reached cell's distance is final once settled (always so after a full search).
   float distance(int cell) const { return mark_[cell] >= open_mark() ? g_[cell] : kUnreached; }
@@ -76,6 +81,10 @@ class GridSearch {
   uint32_t closed_mark() const { return 2 * current_ + 1; }
   // True when a search from the last start may enter `cell` at (x, y) of cost `cost`.
   bool MayEnter(int cell, int x, int y, uint8_t cost) const;
+  // The search behind Dijkstra and DijkstraToAll: stops when `remaining` target cells
+  // (marked in target_ with the current stamp) are settled, when it is 0 from the start
+  // never.
+  void RunDijkstra(const mapping::InflationCostmap& costmap, int start, int remaining, float max_distance);
 
   GridSearchOptions options_;
   mapping::GridGeometry geometry_;
@@ -83,6 +92,7 @@ class GridSearch {
   std::vector<int> parent_;
   std::vector<uint32_t> mark_;  // 2 * current_: reached this search, + 1: settled
   std::vector<uint8_t> border_;  // 1 on the grid's outer ring
+  std::vector<uint32_t> target_;  // current_: a target of this search
   uint32_t current_ = 0;
   int escape_cells_ = 0;
   Eigen::Vector2i start_cell_ = Eigen::Vector2i::Zero();

@@ -4,7 +4,10 @@
 // (information gain against path length and turning, with hysteresis), nearest frontier,
 // and the source report's lidar-ahead.
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
+#include <string>
 #include <functional>
 #include <numbers>
 
@@ -161,6 +164,63 @@ TEST_F(Rooms, OnlyReachableFrontiersBecomeCandidates) {
   // The big unknown area beyond the top opening promises more than the small pocket.
   EXPECT_GT(c.information_gain, find(pocket)->information_gain);
   EXPECT_GT(find(pocket)->information_gain, 0.0);
+}
+
+// The Dijkstra that stops at the farthest viewpoint gives the candidates of the full one.
+void ExpectSameCandidates(const mapping::LogOddsGrid& grid, const mapping::InflationCostmap& costmap,
+                          const std::vector<Frontier>& frontiers, const Eigen::Vector2d& robot,
+                          const std::string& where) {
+  FrontierEvaluatorOptions full_options;
+  full_options.stop_at_viewpoints = false;
+  FrontierEvaluator full(full_options);
+  FrontierEvaluator bounded;
+  ASSERT_TRUE(bounded.options().stop_at_viewpoints);
+  const auto a = full.Evaluate(grid, costmap, frontiers, robot, {});
+  const auto b = bounded.Evaluate(grid, costmap, frontiers, robot, {});
+  ASSERT_EQ(a.size(), b.size()) << where;
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].frontier, b[i].frontier) << where;
+    EXPECT_EQ(a[i].goal, b[i].goal) << where;
+    EXPECT_FLOAT_EQ(a[i].path_length, b[i].path_length) << where;
+    EXPECT_EQ(a[i].information_gain, b[i].information_gain) << where;
+    EXPECT_EQ(a[i].viewpoints, b[i].viewpoints) << where;
+    // The planner reads the goal's path off the field: settled, with the same distance.
+    const auto& g = costmap.geometry();
+    const int goal = g.Index(g.CellAt(b[i].goal));
+    EXPECT_TRUE(bounded.field().settled(goal)) << where;
+    EXPECT_EQ(bounded.field().PathTo(goal).size(), full.field().PathTo(goal).size()) << where;
+  }
+}
+
+TEST_F(Rooms, StoppingAtTheFarthestViewpointGivesTheSameCandidates) {
+  ExpectSameCandidates(t.grid(), costmap, frontiers, robot, "rooms");
+  // Random clutter with unknown patches: many small frontiers at all distances.
+  int evaluated = 0;
+  for (uint32_t seed = 1; seed <= 10; ++seed) {
+    TestGrid r(40);
+    std::mt19937 rng(seed);
+    std::bernoulli_distribution wall(0.02), unknown(0.004);
+    std::uniform_int_distribution<int> size(2, 6);
+    Paint(&r, [&](int x, int y) { return x == 0 || y == 0 || wall(rng) ? '#' : '.'; });
+    TestGrid u(40);
+    // Unknown patches: a fresh grid painted the same way except in the patches.
+    std::vector<std::array<int, 3>> patches;
+    for (int y = 0; y < r.height(); ++y)
+      for (int x = 0; x < r.width(); ++x)
+        if (unknown(rng)) patches.push_back({x, y, size(rng)});
+    Paint(&u, [&](int x, int y) {
+      for (const auto& p : patches)
+        if (std::abs(x - p[0]) <= p[2] && std::abs(y - p[1]) <= p[2]) return '?';
+      const auto& g = r.geometry();
+      return r.grid().IsOccupied(g.Index(x, y)) ? '#' : '.';
+    });
+    const auto fs = FindFrontiers(u.grid(), FrontierOptions{1});
+    if (fs.size() < 3) continue;
+    const Eigen::Vector2d start = u.geometry().CenterOf(Eigen::Vector2i(40, 40));
+    ExpectSameCandidates(u.grid(), u.Costmap(), fs, start, "seed " + std::to_string(seed));
+    ++evaluated;
+  }
+  EXPECT_GE(evaluated, 8);
 }
 
 TEST_F(Rooms, BlacklistedPlacesAreNotCandidates) {

@@ -182,6 +182,43 @@ TEST(GridSearch, DijkstraAndAStarAreExactAgainstBruteForce) {
   EXPECT_GE(compared, 25);
 }
 
+TEST(GridSearch, DijkstraToAllSettlesEveryTargetWithItsFullSearchDistance) {
+  int compared = 0;
+  for (uint32_t seed = 1; seed <= 30; ++seed) {
+    Scenario s;
+    if (!MakeScenario(seed, 0.015 + 0.001 * (seed % 10), &s)) continue;
+    const GridSearchOptions options;
+    GridSearch full(options);
+    full.Dijkstra(s.costmap, s.start);
+    // Random targets, reachable or not, some repeated.
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<int> cell(0, s.costmap.geometry().size() - 1);
+    std::vector<int> targets;
+    for (int k = 0; k < 12; ++k) targets.push_back(cell(rng));
+    targets.push_back(targets.front());
+    GridSearch bounded(options);
+    bounded.DijkstraToAll(s.costmap, s.start, targets);
+    for (int t : targets) {
+      ASSERT_EQ(bounded.reached(t), full.reached(t)) << "seed " << seed << " cell " << t;
+      ASSERT_EQ(bounded.settled(t), full.settled(t)) << "seed " << seed << " cell " << t;
+      if (full.reached(t)) ASSERT_FLOAT_EQ(bounded.distance(t), full.distance(t));
+    }
+    EXPECT_LE(bounded.expanded(), full.expanded());
+    // Near targets only: the search stops early.
+    const auto& g = s.costmap.geometry();
+    std::vector<int> near;
+    for (int i = 0; i < g.size(); ++i) {
+      if (full.reached(i) && full.distance(i) < 0.3f && i != s.start) near.push_back(i);
+    }
+    if (near.empty()) continue;
+    bounded.DijkstraToAll(s.costmap, s.start, near);
+    for (int t : near) ASSERT_FLOAT_EQ(bounded.distance(t), full.distance(t));
+    EXPECT_LT(bounded.expanded(), full.expanded());
+    ++compared;
+  }
+  EXPECT_GE(compared, 20);
+}
+
 TEST(ThetaStar, NeverLongerThanTheBruteForceGridPathAndNeverThroughABlockedCell) {
   int planned = 0, unreachable = 0;
   double worst_ratio = 0.0, ratio_sum = 0.0;
