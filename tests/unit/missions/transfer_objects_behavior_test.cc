@@ -6,6 +6,7 @@
 #include "server/autonomy/missions/transfer_objects_behavior.h"
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -119,19 +120,51 @@ struct LegResult {
 
 // Maps the room, then ticks the behaviour on the
 // kinematic base (GPS pose) until it starts docking, ends, or `limit` s pass.
-LegResult RunLeg(const TransferObjectsOptions& options, const Eigen::Vector3d& start, double limit) {
-  mapping::Mapper mapper;
-  // As after an exploration: scans all round from a few places, the base's own footprint
-  // seen from elsewhere (only the table tops stay unknown, and the tables' far sides).
+// As after an exploration: scans all round from a few places, the base's own footprint
+// seen from elsewhere (only the table tops stay unknown, and the tables' far sides).
+void MapRoom(mapping::Mapper* mapper) {
   for (const Eigen::Vector2d& at : {Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(3.0, 3.0), Eigen::Vector2d(5.5, 1.0),
                                     Eigen::Vector2d(5.5, 3.0), Eigen::Vector2d(7.0, 0.8), Eigen::Vector2d(7.0, 3.2)}) {
     for (int k = 0; k < 8; ++k) {
       testing::SyntheticWorld look(Room({at.x(), at.y(), k * std::numbers::pi / 4}));
       const SensorFrame f = look.Sensors();
-      mapper.Insert(*f.scan, look.pose());
+      mapper->Insert(*f.scan, look.pose());
     }
-    mapper.ClearFootprint({at.x(), at.y(), 0.0});
+    mapper->ClearFootprint({at.x(), at.y(), 0.0});
   }
+}
+
+TEST(TransferObjectsBehaviorTest, StagingPosesOfAMappedTableLieOutsideTheLethalBand) {
+  // The costmap's lethal radius (0.37 m from an obstacle cell centre, and as far from a
+  // never-seen cell such as the table top) against the staging offsets: on the mapped
+  // side of the source table every staging pose is traversable and cheaper than the
+  // circumscribed cost (PlanLeg's test); the dock pose itself is not (docking is closed
+  // loop, not planned).
+  mapping::Mapper mapper;
+  MapRoom(&mapper);
+  const auto& costmap = mapper.costmap();
+  const auto& g = costmap.geometry();
+  const TransferObjectsOptions o;
+  const manipulation::TableEstimate table{{8.5, 2.0}, 0.4, 0.185};
+  for (double bearing = 2.4; bearing <= 3.9; bearing += 0.3) {
+    for (double offset : o.staging_offsets) {
+      const Eigen::Vector3d pose = manipulation::StagingPose(table, bearing, offset, {}, o.dock);
+      const int cell = g.Index(g.CellAt(pose.head<2>()));
+      EXPECT_TRUE(costmap.IsTraversable(cell)) << "bearing " << bearing << " offset " << offset;
+      EXPECT_LT(costmap.cost(cell), costmap.circumscribed_cost()) << "bearing " << bearing << " offset " << offset;
+      if (bearing == 2.4) {
+        std::printf("offset %.2f m: %.3f m from the table centre, cost %d (circumscribed %d)\n", offset,
+                    (pose.head<2>() - table.center).norm(), costmap.cost(cell), costmap.circumscribed_cost());
+      }
+    }
+    const Eigen::Vector3d dock = manipulation::DockPose(table, bearing, {}, o.dock);
+    EXPECT_FALSE(costmap.IsTraversable(g.Index(g.CellAt(dock.head<2>())))) << "bearing " << bearing;
+  }
+}
+
+LegResult RunLeg(const TransferObjectsOptions& options, const Eigen::Vector3d& start, double limit) {
+  mapping::Mapper mapper;
+  MapRoom(&mapper);
   testing::SyntheticWorld world(Room(start));
   TransferObjectsBehavior b(options, RoomTables(), {"table-1", "table-2"}, 0.0);
   LegResult r;
