@@ -6,9 +6,9 @@ and names the failing check, an unreachable server exits 2.
 
 The exploration scripts run with the DESIGN.md bars by default. Set YOUBOT_E2E_SEEDS (e.g.
 "1,2,3") to explore more generated houses than the one seed run here. The seed run here
-is 3. Seed 7 is a known failure of the explore stack on main: in 2 of 4 runs it stopped
-at its time limit with 90.2 % coverage (the work on branch explore-wip finishes it, but
-is not merged yet: it breaks the transfer's navigation); YOUBOT_E2E_SEEDS=7 runs it."""
+is 7, the house the earlier explore stack failed on (in 2 of 4 runs it stopped at its
+time limit with 90.2 % coverage); with the explore stack of the costmap's unknown band and
+0.37 m lethal radius it passed twice in a row before it became the default here."""
 
 from __future__ import annotations
 
@@ -100,7 +100,7 @@ class ScenarioScriptsE2E(unittest.TestCase):
         self.assertEqual(code, 0, "the default house must pass the DESIGN.md bars:\n" + out)
 
     def test_explore_seeds(self):
-        seeds = os.environ.get("YOUBOT_E2E_SEEDS", "3")
+        seeds = os.environ.get("YOUBOT_E2E_SEEDS", "7")
         code, out, report = run_script("explore_seeds.py", self.server.target, "--seeds", seeds)
         self.assert_consistent(code, out, report, "explore_seeds")
         self.assertEqual(report["info"]["seeds"], [int(s) for s in seeds.split(",")])
