@@ -128,14 +128,17 @@ RunResult RunOne(const sim::Scenario& scenario, const sim::OccupancyTruth& truth
   int checkpoint = 0;
   while (world->time() < time_limit && !world->diverged()) {
     const autonomy::SensorFrame& sensors = io.Tick();
-    const double cpu_start = ThreadCpuMs();
+    // CPU time of Observe and Act only, as last_tick_ms (not the mission's start).
+    const double observe_start = ThreadCpuMs();
     autonomy.Observe(sensors);
+    const double observe_cpu = ThreadCpuMs() - observe_start;
     if (!started) {
       autonomy.StartExplore({});
       started = true;
     }
+    const double act_start = ThreadCpuMs();
     const autonomy::CommandFrame command = autonomy.Act(sensors);
-    cpu_ticks.push_back(ThreadCpuMs() - cpu_start);
+    cpu_ticks.push_back(observe_cpu + ThreadCpuMs() - act_start);
     io.Command(command);
     ticks.push_back(autonomy.last_tick_ms());
     if (autonomy.status().state != autonomy::BehaviorState::kRunning) break;
