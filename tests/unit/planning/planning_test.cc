@@ -201,7 +201,9 @@ TEST(GridSearch, DijkstraToAllSettlesEveryTargetWithItsFullSearchDistance) {
     for (int t : targets) {
       ASSERT_EQ(bounded.reached(t), full.reached(t)) << "seed " << seed << " cell " << t;
       ASSERT_EQ(bounded.settled(t), full.settled(t)) << "seed " << seed << " cell " << t;
-      if (full.reached(t)) ASSERT_FLOAT_EQ(bounded.distance(t), full.distance(t));
+      if (full.reached(t)) {
+        ASSERT_FLOAT_EQ(bounded.distance(t), full.distance(t));
+      }
     }
     EXPECT_LE(bounded.expanded(), full.expanded());
     // Near targets only: the search stops early.
