@@ -5,7 +5,9 @@
 //   planning    a path (Theta*) to a staging pose: the dock pose pushed staging_offsets[0]
 //               radially outwards (the dock itself lies inside the costmap's inflation of
 //               the table); other offsets, then other bearings, when its cell is blocked;
-//   approaching the holonomic path follower along it;
+//   approaching the holonomic path follower along it; a blocked path or stuck_timeout
+//               without stuck_progress replans; a leg fails after max_plans plans without
+//               stuck_progress towards its end (progress gives the budget back);
 //   docking     closed loop on the pose estimate (manipulation/table_docking.h): to the
 //               staging pose, then in along the dock circle to the dock pose at the wanted
 //               bearing (moving between bearings at one table follows the circle too);
