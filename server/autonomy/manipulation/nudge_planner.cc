@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <optional>
+#include <span>
+#include <string>
 #include <utility>
 
 #include <Eigen/Geometry>
@@ -73,6 +76,37 @@ JointTrajectory TurnJ1(const JointVector& from, double angle, double speed, cons
 }
 
 // Half the object's extent across a direction at angle `relative` to one of its faces.
+// The first of `aboves` the arm reaches (IK from `seed`) clear of `world`, and from there a
+// straight lowering onto `start` that `reject` (a reason, or nullptr) does not refuse; nullopt
+// with `reason` saying why the last one failed.
+std::optional<std::pair<JointVector, MotionResult>> LowerOnto(
+    const ArmKinematics& k, const ArmMotionPlanner& planner, std::span<const GripperPose> aboves,
+    const GripperPose& start, const JointVector& seed, const IkOptions& ik, const ArmWorld& world,
+    const std::function<const char*(const MotionResult&)>& reject, std::string& reason) {
+  for (const GripperPose& above : aboves) {
+    const IkResult qa = k.Solve(above, seed, ik);
+    if (qa.status != IkStatus::kOk) {
+      reason = std::string("above the object ") + ToString(qa.status);
+      continue;
+    }
+    if (auto hit = planner.Collision(qa.best.q, world)) {
+      reason = "before lowering the arm hits the " + *hit;
+      continue;
+    }
+    MotionResult lowering = planner.CartesianMove(qa.best.q, start, world);
+    if (!lowering.ok) {
+      reason = "lowering: " + lowering.error;
+      continue;
+    }
+    if (const char* why = reject(lowering)) {
+      reason = why;
+      continue;
+    }
+    return std::make_pair(qa.best.q, std::move(lowering));
+  }
+  return std::nullopt;
+}
+
 double HalfExtent(const ObjectEstimate& o, double relative, double half) {
   if (o.shape == ObjectShape::kCylinder) return half;
   return half * (std::fabs(std::cos(relative)) + std::fabs(std::sin(relative)));
@@ -260,33 +294,15 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
             {start.position + Eigen::Vector3d(0, 0, options.approach_height), pitch, 0.0},
             {start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise), pitch, 0.0}};
         const PushedBox at_start = pushed_box(object);
-        std::optional<std::pair<JointVector, MotionResult>> approach;
-        for (const GripperPose& above : aboves) {
-          if (approach) break;
-          const IkResult qa = k.Solve(above, qs.best.q, GraspIk(grasp, false));
-          if (qa.status != IkStatus::kOk) {
-            reason = std::string("above the object ") + ToString(qa.status);
-            continue;
-          }
-          if (auto hit = planner.Collision(qa.best.q, world)) {
-            reason = "before lowering the arm hits the " + *hit;
-            continue;
-          }
-          MotionResult lowering = planner.CartesianMove(qa.best.q, start, world);
-          if (!lowering.ok) {
-            reason = "lowering: " + lowering.error;
-            continue;
-          }
-          bool clear = true;
-          for (const JointVector& q : lowering.trajectory.points) {
-            clear = clear && ClearOfPushed(planner, q, at_start, options.link_radius, options.palm_clearance);
-          }
-          if (!clear) {
-            reason = "lowering: the palm or the arm would touch the object";
-            continue;
-          }
-          approach.emplace(qa.best.q, std::move(lowering));
-        }
+        const auto approach = LowerOnto(
+            k, planner, aboves, start, qs.best.q, GraspIk(grasp, false), world,
+            [&](const MotionResult& lowering) -> const char* {
+              for (const JointVector& q : lowering.trajectory.points)
+                if (!ClearOfPushed(planner, q, at_start, options.link_radius, options.palm_clearance))
+                  return "lowering: the palm or the arm would touch the object";
+              return nullptr;
+            },
+            reason);
         if (!approach) continue;
         const JointVector q_above = approach->first;
         const MotionResult& lowering = approach->second;
@@ -537,25 +553,9 @@ NudgePlan PlanPush(const ObjectEstimate& object, std::span<const ObjectEstimate>
             {start.position + Eigen::Vector3d(0, 0, options.approach_height), pitch, kPi / 2},
             {start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise), pitch,
              kPi / 2}};
-        std::optional<std::pair<JointVector, MotionResult>> approach;
-        for (const GripperPose& above : aboves) {
-          if (approach) break;
-          const IkResult qa = k.Solve(above, qs.best.q, GraspIk(grasp, false));
-          if (qa.status != IkStatus::kOk) {
-            reason = std::string("above the object ") + ToString(qa.status);
-            continue;
-          }
-          if (auto hit = planner.Collision(qa.best.q, with_pushed)) {
-            reason = "before lowering the arm hits the " + *hit;
-            continue;
-          }
-          MotionResult lowering = planner.CartesianMove(qa.best.q, start, with_pushed);
-          if (!lowering.ok) {
-            reason = "lowering: " + lowering.error;
-            continue;
-          }
-          approach.emplace(qa.best.q, std::move(lowering));
-        }
+        const auto approach = LowerOnto(
+            k, planner, aboves, start, qs.best.q, GraspIk(grasp, false), with_pushed,
+            [](const MotionResult&) -> const char* { return nullptr; }, reason);
         if (!approach) continue;
         const JointVector q_start = approach->second.trajectory.points.back();
         JointVector q_end = q_start;
