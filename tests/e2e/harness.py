@@ -319,3 +319,23 @@ class TrajectoryScore:
     @staticmethod
     def rmse(errors: list[float]) -> float:
         return math.sqrt(sum(e * e for e in errors) / len(errors)) if errors else 0.0
+
+
+def watch_scoring_trajectory(case: unittest.TestCase, client, mission_id: str, wall_limit: float,
+                             label: str, poll: float = 0.1):
+    """Polls mission `mission_id` until it is terminal, adding a GetGroundTruth sample to a
+    TrajectoryScore before each poll; past `wall_limit` s of wall time it cancels the
+    mission and fails `case`. Returns (the terminal mission, the score)."""
+    from youbot_client import mission_pb2
+
+    terminal = (mission_pb2.SUCCEEDED, mission_pb2.FAILED, mission_pb2.CANCELED)
+    score = TrajectoryScore()
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < wall_limit:
+        score.add(client.ground_truth())
+        mission = client.get_mission(mission_id)
+        if mission.state in terminal:
+            return mission, score
+        time.sleep(poll)
+    client.cancel_mission(mission_id)
+    case.fail(f"{label}: not finished after {wall_limit:.0f} s of wall time")

@@ -26,11 +26,10 @@ import os
 import time
 import unittest
 
-from harness import Server, TrajectoryScore, apply_rigid_2d
+from harness import Server, apply_rigid_2d, watch_scoring_trajectory
 from youbot_client import Client, common_pb2, mission_pb2
 
 SUCCEEDED = mission_pb2.SUCCEEDED
-TERMINAL = (mission_pb2.SUCCEEDED, mission_pb2.FAILED, mission_pb2.CANCELED)
 
 # (mode, seed or None for the default house).
 HOUSES = (("GPS_ALWAYS", None), ("GPS_ALWAYS", 2), ("GPS_ALWAYS", 4))
@@ -82,17 +81,7 @@ class IdentifyTablesE2E(unittest.TestCase):
         wall0 = time.monotonic()
         started = c.start_identify_tables(explore_first=True, request_id=f"identify-{time.monotonic_ns()}")
         self.assertEqual(started.kind, mission_pb2.IDENTIFY_TABLES)
-        score = TrajectoryScore()
-        final = started
-        while time.monotonic() - wall0 < WATCH_TIMEOUT:
-            score.add(c.ground_truth())
-            final = c.get_mission(started.id)
-            if final.state in TERMINAL:
-                break
-            time.sleep(POLL)
-        else:
-            c.cancel_mission(started.id)
-            self.fail(f"{label}: not finished after {WATCH_TIMEOUT:.0f} s of wall time")
+        final, score = watch_scoring_trajectory(self, c, started.id, WATCH_TIMEOUT, label, POLL)
         wall = time.monotonic() - wall0
         self.assertEqual(final.state, SUCCEEDED, f"{label}: mission ended {final.state} ({final.error}), "
                                                  f"phase {final.phase}")

@@ -36,10 +36,9 @@ import os
 import time
 import unittest
 
-from harness import ServerCase, TrajectoryScore
+from harness import ServerCase, TrajectoryScore, watch_scoring_trajectory
 from youbot_client import mission_pb2
 
-TERMINAL = (mission_pb2.SUCCEEDED, mission_pb2.FAILED, mission_pb2.CANCELED)
 
 
 def houses(env: str, default: str) -> tuple[int | None, ...]:
@@ -83,18 +82,8 @@ class SlamExploreE2E(ServerCase):
         c = self.client
         c.reset(seed=seed, mode=mode, noise={"wheel_slip": slip} if slip else None, cancel_mission=True)
         started = c.start_explore(request_id=f"slam-{mode}-{seed}-{time.monotonic_ns()}")
-        score = TrajectoryScore()
         wall0 = time.monotonic()
-        state = started
-        while time.monotonic() - wall0 < WALL_LIMIT:
-            score.add(c.ground_truth())
-            state = c.get_mission(started.id)
-            if state.state in TERMINAL:
-                break
-            time.sleep(POLL)
-        else:
-            c.cancel_mission(started.id)
-            self.fail(f"{label}: not finished after {WALL_LIMIT:.0f} s of wall time")
+        state, score = watch_scoring_trajectory(self, c, started.id, WALL_LIMIT, label, POLL)
         wall = time.monotonic() - wall0
         truth = c.ground_truth()
         score.add(truth)
