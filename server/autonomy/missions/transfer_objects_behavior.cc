@@ -776,6 +776,27 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
   }
   switch (phase_) {
     case Phase::kPlanning:
+      if (!start_checked_ && !options_.staging_offsets.empty()) {
+        start_checked_ = true;
+        // A base that starts at a table (an earlier mission stopped there) backs away from it
+        // first, as after a dock: it stands in the table's lethal band, where a planned path
+        // cannot lead it out.
+        for (const Site s : {Site::kSource, Site::kTarget}) {
+          const manipulation::TableEstimate& t = table(s);
+          const double bearing = manipulation::DockBearingOf(t, input.pose, kinematics_.geometry());
+          const Eigen::Vector3d staging = manipulation::StagingPose(t, bearing, options_.staging_offsets.front(),
+                                                                    kinematics_.geometry(), options_.dock);
+          if ((input.pose.head<2>() - t.center).norm() < (staging.head<2>() - t.center).norm()) {
+            at_table_ = true;
+            at_site_ = s;
+            phase_ = Phase::kUndocking;
+            phase_time_ = -1.0;
+            sub_phase_ = "undocking";
+            break;
+          }
+        }
+        if (phase_ == Phase::kUndocking) break;
+      }
       if (first_bearing_pending_) {
         first_bearing_pending_ = false;
         const Eigen::Vector2d d = input.pose.head<2>() - table(site_).center;

@@ -237,6 +237,7 @@ class TransferObjectsBehavior {
   bool at_table_ = false;       // docked (or docking) at at_site_
   Site at_site_ = Site::kSource;
   bool first_bearing_pending_ = false;  // no prior object: dock on the robot's side
+  bool start_checked_ = false;          // whether the base started at a table was looked at
   double source_bearing_ = 0.0;  // the source dock bearing of the last pick
   Eigen::Vector3d undock_target_ = Eigen::Vector3d::Zero();
   int plans_ = 0;                // plans on this leg since it last made progress
