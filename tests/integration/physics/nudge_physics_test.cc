@@ -189,7 +189,9 @@ TEST_F(NudgePhysicsTest, ToleratesDockingAndEstimateErrors) {
     graspable += can_grasp;
     // Re-planned from the pose reached (the behaviour knows where it stopped): as good as a
     // perfect dock.
-    if (c.replan) EXPECT_TRUE(can_grasp);
+    if (c.replan) {
+      EXPECT_TRUE(can_grasp);
+    }
     std::printf("base off by (%+.3f, %+.3f) m %+.2f rad%s, estimate off by (%+.3f, %+.3f) m: %.3f -> %.3f m from the "
                 "centre (planned %.3f; %.3f after the first nudge, %d nudges), tilt %.2f deg, %s\n",
                 c.base_error.x(), c.base_error.y(), c.base_error.z(), c.replan ? " (re-planned there)" : "",

@@ -110,8 +110,11 @@ TEST_F(ServerTest, TransferObjectsFromTheEasyTableOnTheDefaultHouse) {
   EXPECT_EQ(done.transfer_objects().objects_size(), on_easy);
   EXPECT_EQ(done.transfer_objects().moved() + done.transfer_objects().failed(),
             static_cast<uint32_t>(done.transfer_objects().objects_size()));
-  for (const auto& o : done.transfer_objects().objects())
-    if (!o.moved()) EXPECT_FALSE(o.reason().empty()) << "object " << o.index();
+  for (const auto& o : done.transfer_objects().objects()) {
+    if (!o.moved()) {
+      EXPECT_FALSE(o.reason().empty()) << "object " << o.index();
+    }
+  }
 
   const v1::GroundTruth after = Truth();
   int on_target = 0;
@@ -154,7 +157,8 @@ TEST_F(ServerTest, TransferObjectsFromTheEasyTableOnTheDefaultHouse) {
   EXPECT_EQ(State().commanded_velocity().forward(), 0.0);
   const v1::Mission ended = WaitTerminal(m.id(), 120.0);
   EXPECT_EQ(ended.state(), v1::CANCELED) << ended.error();
-  for (const auto& o : Truth().objects()) EXPECT_FALSE(o.on_floor()) << o.name();
+  const v1::GroundTruth canceled_truth = Truth();  // a range-for over Truth().objects() dangles
+  for (const auto& o : canceled_truth.objects()) EXPECT_FALSE(o.on_floor()) << o.name();
 }
 
 }  // namespace

@@ -190,8 +190,12 @@ TEST(PathFollower, SlowsDownNearObstacles) {
     const FollowResult r = Follow(&follower, {{0, 0}, {6, 0}}, {0, 0, 0}, clearance);
     ASSERT_TRUE(r.reached) << clearance;
     EXPECT_GE(r.max_speed, previous_max) << "more room, more speed";
-    if (clearance <= o.stop_clearance) EXPECT_LE(r.max_speed, o.min_clearance_speed + 1e-9);
-    if (clearance >= o.slow_clearance) EXPECT_GT(r.max_speed, 0.95 * o.limits.max_speed);
+    if (clearance <= o.stop_clearance) {
+      EXPECT_LE(r.max_speed, o.min_clearance_speed + 1e-9);
+    }
+    if (clearance >= o.slow_clearance) {
+      EXPECT_GT(r.max_speed, 0.95 * o.limits.max_speed);
+    }
     previous_max = r.max_speed;
   }
 }
@@ -302,7 +306,7 @@ double Clearance(const Eigen::Vector3d& pose, const std::vector<Box>& boxes, con
   double best = 1e9;
   for (int k = 0; k <= 40; ++k) {
     const double t = -1.0 + 2.0 * k / 40;
-    for (const Eigen::Vector2d local : {Eigen::Vector2d(o.half_length, t * o.half_width),
+    for (const Eigen::Vector2d& local : {Eigen::Vector2d(o.half_length, t * o.half_width),
                                         Eigen::Vector2d(-o.half_length, t * o.half_width),
                                         Eigen::Vector2d(t * o.half_length, o.half_width),
                                         Eigen::Vector2d(t * o.half_length, -o.half_width)}) {
@@ -453,7 +457,9 @@ TEST(SafetyLayer, NeverAddsMotion) {
     EXPECT_GE(out.forward * in.forward, 0.0);
     EXPECT_GE(out.lateral * in.lateral, 0.0);
     // Translation is scaled as a whole: the direction is kept.
-    if (Speed(out) > 1e-6) EXPECT_NEAR(out.forward * in.lateral - out.lateral * in.forward, 0.0, 1e-9);
+    if (Speed(out) > 1e-6) {
+      EXPECT_NEAR(out.forward * in.lateral - out.lateral * in.forward, 0.0, 1e-9);
+    }
   }
 }
 
