@@ -170,7 +170,7 @@ void SimRunner::Loop() {
 
 void SimRunner::ControlTick() {
   autonomy::SensorFrame sensors = world_->ReadSensors();
-  estimate_truth_ = world_->Truth().robot_pose;
+  estimate_truth_ = world_->TrueRobotPose();
   if (sensors.scan) last_scan_ = *sensors.scan;
   const auto t0 = WallClock::now();
   autonomy_->Observe(sensors);
@@ -381,7 +381,7 @@ grpc::Status SimRunner::DoReset(ResetSpec spec) {
   casing_pan_target_ = 0.0;
   last_scan_.reset();
   have_sensors_ = false;
-  estimate_truth_ = world_->Truth().robot_pose;
+  estimate_truth_ = world_->TrueRobotPose();
   divergence_handled_ = false;
   tick_ms_ring_.clear();
   tick_ms_next_ = 0;

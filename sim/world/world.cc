@@ -751,6 +751,8 @@ int World::sleeping_objects() const {
   return n;
 }
 
+Eigen::Vector3d World::TrueRobotPose() const { return impl_->RobotPose(); }
+
 GroundTruth World::Truth() const {
   const Impl& w = *impl_;
   GroundTruth t;

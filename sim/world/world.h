@@ -159,6 +159,9 @@ class World {
 
   // Ground truth, for evaluation only.
   GroundTruth Truth() const;
+  // The true base pose (x, y, yaw) alone, for evaluation only: Truth().robot_pose without
+  // the objects.
+  Eigen::Vector3d TrueRobotPose() const;
   // The model's geoms, for viewers.
   SceneDescription Scene() const;
   // Every body's world pose, for viewers.
