@@ -362,6 +362,9 @@ test('reload restores the map, trajectory, pose error, missions and e-stop state
   await page.waitForFunction(() => window.youbot && window.youbot.connected && window.youbot.lastHistory
     && window.youbot.frames.map > 0 && window.youbot.lastState, null, { timeout: 20000 });
   await page.waitForFunction(() => document.querySelector('[data-testid="mission-list"] li'));
+  // The e-stop badge is drawn from the first status frame, which may follow the first state.
+  await page.waitForFunction(() => document.querySelector('[data-testid="estop-state"]').dataset.estopped !== 'unknown',
+    null, { timeout: 20000 });
   const after = await page.evaluate(() => ({
     traj: window.youbot.store.trajectory.length,
     coverage: window.youbot.store.coverage.length,
