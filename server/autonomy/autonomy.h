@@ -96,6 +96,13 @@ struct ObjectTransferReport {
   bool moved = false;    // set down standing on the target table
   std::string reason;    // why not, when !moved
   int attempts = 0;      // grasp attempts
+  // Where the autonomy set it down, in the map frame (from its own pose estimate and scans;
+  // no ground truth): released = the arm let go of it over `spot` on the target table.
+  bool released = false;
+  Eigen::Vector3d spot = Eigen::Vector3d::Zero();  // m, the spot chosen and the table top's height
+  // The verifying scan's estimate of the object within verify_distance of the spot (centre,
+  // size, shape, posture); empty when that scan saw none there.
+  std::optional<ObservedObjectReport> seen;
 };
 
 // Where a transfer is: object `item` of `item_count` (1-based; 0 before the first), and the

@@ -31,17 +31,18 @@ void ToProto(const autonomy::TableReport& t, v1::TableObservation* out) {
   out->set_radius(t.radius);
   out->set_kind(ToProto(t.kind));
   out->set_confidence(t.confidence);
-  for (const auto& o : t.objects) {
-    auto* p = out->add_objects();
-    p->set_x(o.center.x());
-    p->set_y(o.center.y());
-    p->set_z(o.center.z());
-    p->mutable_size()->set_x(o.size.x());
-    p->mutable_size()->set_y(o.size.y());
-    p->mutable_size()->set_z(o.size.z());
-    p->set_shape(ToProto(o.shape));
-    p->set_yaw(o.yaw);
-  }
+  for (const auto& o : t.objects) ToProto(o, out->add_objects());
+}
+
+void ToProto(const autonomy::ObservedObjectReport& o, v1::ObservedObject* out) {
+  out->set_x(o.center.x());
+  out->set_y(o.center.y());
+  out->set_z(o.center.z());
+  out->mutable_size()->set_x(o.size.x());
+  out->mutable_size()->set_y(o.size.y());
+  out->mutable_size()->set_z(o.size.z());
+  out->set_shape(ToProto(o.shape));
+  out->set_yaw(o.yaw);
 }
 
 void IdentifyTablesTask::Start(MissionContext& ctx, v1::Mission& mission) {

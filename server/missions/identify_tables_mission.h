@@ -32,6 +32,8 @@ v1::TableKind ToProto(autonomy::TableKind kind);
 
 // A table report as the API's TableObservation.
 void ToProto(const autonomy::TableReport& table, v1::TableObservation* out);
+// An object estimate as the API's ObservedObject (map frame).
+void ToProto(const autonomy::ObservedObjectReport& object, v1::ObservedObject* out);
 
 }  // namespace youbot::server
 

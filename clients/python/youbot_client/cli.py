@@ -132,6 +132,11 @@ def fmt_mission(m) -> str:
             s += f"\n  object {o.index}: {'moved' if o.moved else 'failed'}, {o.attempts} grasp attempt(s)"
             if o.reason:
                 s += f" ({o.reason})"
+            if o.HasField("placed_at"):
+                s += f"; set down at ({o.placed_at.x:+.3f}, {o.placed_at.y:+.3f}) in the map"
+            if o.HasField("seen"):
+                shape = common_pb2.ObjectShape.Name(o.seen.shape)
+                s += f", seen at ({o.seen.x:+.3f}, {o.seen.y:+.3f}), {shape} {o.seen.size.z * 100:.1f} cm"
     return s
 
 

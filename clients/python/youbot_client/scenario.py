@@ -385,8 +385,27 @@ def score_transfer(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
         "real_time_factor": (after.sim_time - sim0) / wall if wall > 0 else 0.0,
         "max_tilt_deg": max((math.degrees(o.tilt) for o in after.objects if o.on_table in target_names), default=0.0),
         "reasons": [o.reason for o in r.objects if not o.moved],
+        "placement_error_m": _placement_errors(r, after, on_source),
     })
     return m
+
+
+def _placement_errors(result, truth, source_objects: list[str]) -> list[float]:
+    """For each object the transfer set down (ObjectTransfer.placed_at, map frame), the
+    distance in the plane to the true final position of the source object nearest it, with
+    the map frame placed in the world by GroundTruth.map_origin_in_world (the GPS modes'
+    frame; in NONE the start pose, so drift is included)."""
+    origin = truth.map_origin_in_world
+    c, s = math.cos(origin.yaw), math.sin(origin.yaw)
+    objects = [o for o in truth.objects if o.name in source_objects]
+    errors = []
+    for o in result.objects:
+        if not o.HasField("placed_at") or not objects:
+            continue
+        x = origin.x + c * o.placed_at.x - s * o.placed_at.y
+        y = origin.y + s * o.placed_at.x + c * o.placed_at.y
+        errors.append(min(math.hypot(t.pose.position.x - x, t.pose.position.y - y) for t in objects))
+    return errors
 
 
 def run_scenario(report: Report, args, body) -> int:

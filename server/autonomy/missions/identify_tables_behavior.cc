@@ -60,6 +60,18 @@ bool ClearView(const perception::GridMap& map, const Eigen::Vector2d& from, cons
 
 }  // namespace
 
+ObservedObjectReport ToObservedObject(const perception::ObjectEstimate& e, double base_size) {
+  ObservedObjectReport o;
+  o.center = e.center;
+  const double b = base_size;
+  o.size = e.posture == perception::ObjectPosture::kStanding ? Eigen::Vector3d(b, b, e.height)
+                                                            : Eigen::Vector3d(b, b, e.length);
+  o.shape = ToShape(e.shape);
+  o.yaw = e.yaw;
+  o.standing = e.posture == perception::ObjectPosture::kStanding;
+  return o;
+}
+
 IdentifyTablesBehavior::IdentifyTablesBehavior(const IdentifyTablesOptions& options, double start_time)
     : options_(options), planner_(options.theta_star), follower_(options.follower) {
   status_.state = BehaviorState::kRunning;
@@ -230,17 +242,8 @@ void IdentifyTablesBehavior::Record(const perception::TableAnalysis& a) {
   r.kind = ToKind(a.classification.kind);
   r.confidence = a.classification.confidence;
   r.reason = a.classification.reason;
-  for (const perception::ObjectEstimate& e : a.objects) {
-    ObservedObjectReport o;
-    o.center = e.center;
-    const double b = options_.analysis.object.base_size;
-    o.size = e.posture == perception::ObjectPosture::kStanding ? Eigen::Vector3d(b, b, e.height)
-                                                              : Eigen::Vector3d(b, b, e.length);
-    o.shape = ToShape(e.shape);
-    o.yaw = e.yaw;
-    o.standing = e.posture == perception::ObjectPosture::kStanding;
-    r.objects.push_back(o);
-  }
+  for (const perception::ObjectEstimate& e : a.objects)
+    r.objects.push_back(ToObservedObject(e, options_.analysis.object.base_size));
   tables_.push_back(std::move(r));
 }
 

@@ -86,6 +86,10 @@ struct IdentifyTickInput {
   const SensorFrame* sensors = nullptr;
 };
 
+// An object estimate as the facade reports it (TableReport::objects, ObjectTransferReport::seen):
+// size = (base_size, base_size, height when standing, else its length).
+ObservedObjectReport ToObservedObject(const perception::ObjectEstimate& e, double base_size);
+
 class IdentifyTablesBehavior {
  public:
   IdentifyTablesBehavior(const IdentifyTablesOptions& options, double start_time);

@@ -608,10 +608,12 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
 
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
   bool standing = false, there = false;
+  const perception::ObjectEstimate* nearest = nullptr;
   for (const perception::ObjectEstimate& o : a.objects) {
     if ((o.center.head<2>() - spot_).norm() < options_.verify_distance) {
       there = true;
       standing = standing || o.posture == perception::ObjectPosture::kStanding;
+      if (!nearest || (o.center.head<2>() - spot_).norm() < (nearest->center.head<2>() - spot_).norm()) nearest = &o;
     }
   }
   placed_.push_back(spot_);
@@ -619,6 +621,9 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   r.index = static_cast<int>(reports_.size()) + 1;
   r.moved = standing || (grasp_lying_ && there);
   r.attempts = attempts_;
+  r.released = true;
+  r.spot = {spot_.x(), spot_.y(), target_.height};
+  if (nearest) r.seen = ToObservedObject(*nearest, options_.analysis.object.base_size);
   if (!r.moved) {
     r.reason = "released, but the scan does not show it standing at its spot";
   } else if (!standing) {
