@@ -25,7 +25,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VelocityLimits, max_speed, max_w
 
 // Scales the whole command so no wheel exceeds max_wheel_speed.
 BaseVelocity LimitWheelSpeed(const BaseVelocity& v, const VelocityLimits& limits);
-// Clamps speed and yaw rate, then the change from `previous` over dt.
+// Clamps speed and yaw rate, then the change from `previous` over dt, then fits the wheel
+// rims: the turn yields first, then the translation along its step from `previous`, so the
+// acceleration limits hold as long as `previous` was within the rims.
 BaseVelocity LimitVelocity(const BaseVelocity& desired, const BaseVelocity& previous, double dt,
                            const VelocityLimits& limits);
 

@@ -46,6 +46,36 @@ TEST(VelocityLimits, SpeedAccelerationAndWheelSpeed) {
               limits.max_wheel_speed + 1e-9);
     previous = out;
   }
+}
+
+// Braking into a turn at full speed: the wheel rims bind, and the translation still
+// slows at no more than max_acceleration while the turn takes the rim it frees.
+TEST(VelocityLimits, TurningAtTheWheelRimLimitKeepsTheAcceleration) {
+  const VelocityLimits limits;
+  BaseVelocity previous{0.8, 0.0, 0.0};
+  double first_full_turn = -1.0;
+  for (int i = 0; i < 40; ++i) {
+    const BaseVelocity out = LimitVelocity({0.25, 0.0, 1.5}, previous, kDt, limits);
+    EXPECT_LE(std::hypot(out.forward - previous.forward, out.lateral - previous.lateral),
+              limits.max_acceleration * kDt + 1e-9)
+        << "tick " << i;
+    EXPECT_LE(std::abs(out.yaw_rate - previous.yaw_rate), limits.max_yaw_acceleration * kDt + 1e-9);
+    EXPECT_LE(std::abs(out.forward) + std::abs(out.lateral) + limits.wheel_lever * std::abs(out.yaw_rate),
+              limits.max_wheel_speed + 1e-9);
+    EXPECT_GE(out.yaw_rate, previous.yaw_rate - 1e-12) << "the turn never backs off";
+    if (first_full_turn < 0 && out.yaw_rate > 0.95 * 1.45) first_full_turn = i * kDt;
+    previous = out;
+  }
+  // The wanted command (0.25, 0, 1.5) scaled onto the rim is (0.242, 0, 1.45). The
+  // translation needs 0.56 s to slow to it at 1 m/s^2; the turn follows it.
+  EXPECT_NEAR(previous.forward, 0.8 * 0.25 / (0.25 + 0.385 * 1.5), 1e-3);
+  EXPECT_NEAR(previous.yaw_rate, 0.8 * 1.5 / (0.25 + 0.385 * 1.5), 1e-3);
+  EXPECT_GT(first_full_turn, 0.0);
+  EXPECT_LT(first_full_turn, 0.7);
+}
+
+TEST(VelocityLimits, WheelSpeedDiamond) {
+  const VelocityLimits limits;
   // The wheel-speed diamond: 0.8 m/s along an axis, 0.57 m/s diagonally, direction kept.
   const BaseVelocity diagonal = LimitWheelSpeed({1.0, 1.0, 0.0}, limits);
   EXPECT_NEAR(diagonal.forward, 0.4, 1e-9);
@@ -158,10 +188,10 @@ TEST(PathFollower, SlowsDownForTurns) {
   }
   EXPECT_GT(before, 0.95 * o.limits.max_speed);
   EXPECT_LT(at_corner, o.min_turn_speed + 0.15) << "slows to about min_turn_speed at a right angle";
-  // Through the corner (it turns) speed, yaw rate and wheel rims stay within their limits.
-  // (The base-frame change of the command does not: when the final wheel-rim scaling
-  // binds in the turn it brakes at up to 1.44 m/s^2, above max_acceleration.)
+  // Through the corner (it turns) speed, acceleration, yaw rate and wheel rims stay
+  // within their limits.
   EXPECT_LE(r.max_speed, o.limits.max_speed + 1e-9);
+  EXPECT_LE(r.max_acceleration, o.limits.max_acceleration + 1e-6);
   EXPECT_LE(r.max_yaw_rate, o.limits.max_yaw_rate + 1e-9);
   EXPECT_LE(r.max_wheel_speed, o.limits.max_wheel_speed + 1e-6);
   // The corner limit is announced ahead of the corner.
