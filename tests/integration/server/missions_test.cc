@@ -342,6 +342,37 @@ TEST(TransferResult, CountsMovedAndFailed) {
   EXPECT_EQ(r.objects_size(), 3);
 }
 
+TEST(TransferResult, CarriesWhereEachObjectWasSetDown) {
+  std::vector<autonomy::ObjectTransferReport> objects(3);
+  objects[0] = {1, true, "", 1};
+  objects[0].released = true;
+  objects[0].spot = {1.25, -0.5, 0.185};
+  autonomy::ObservedObjectReport seen;
+  seen.center = {1.26, -0.49, 0.245};
+  seen.size = {0.05, 0.05, 0.12};
+  seen.shape = autonomy::ObjectShapeGuess::kCylinder;
+  objects[0].seen = seen;
+  objects[1] = {2, false, "released, but the scan does not show it standing at its spot", 1};
+  objects[1].released = true;
+  objects[1].spot = {1.4, -0.6, 0.185};
+  objects[2] = {3, false, "out of reach", 0};
+  v1::TransferObjectsResult r;
+  server::ToProto(objects, &r);
+  ASSERT_EQ(r.objects_size(), 3);
+  ASSERT_TRUE(r.objects(0).has_placed_at());
+  EXPECT_DOUBLE_EQ(r.objects(0).placed_at().x(), 1.25);
+  EXPECT_DOUBLE_EQ(r.objects(0).placed_at().y(), -0.5);
+  EXPECT_DOUBLE_EQ(r.objects(0).placed_at().z(), 0.185);
+  ASSERT_TRUE(r.objects(0).has_seen());
+  EXPECT_DOUBLE_EQ(r.objects(0).seen().x(), 1.26);
+  EXPECT_DOUBLE_EQ(r.objects(0).seen().size().z(), 0.12);
+  EXPECT_EQ(r.objects(0).seen().shape(), v1::CYLINDER);
+  EXPECT_TRUE(r.objects(1).has_placed_at());
+  EXPECT_FALSE(r.objects(1).has_seen());  // the scan saw nothing near its spot
+  EXPECT_FALSE(r.objects(2).has_placed_at());  // never picked
+  EXPECT_FALSE(r.objects(2).has_seen());
+}
+
 // A task whose behaviour needs `ticks` more control ticks after a cancel (arm stowing).
 class WindDownTask : public server::MissionTask {
  public:
