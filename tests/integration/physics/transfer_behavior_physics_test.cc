@@ -5,6 +5,9 @@
 // still on the easy table, none on the floor; the reported outcomes must match the truth.
 // The default house's easy table has one object 5 cm from its centre, which the arm
 // cannot reach from any side-on dock (manipulation README): it is nudged outwards first.
+// Each object reported moved carries the spot it was set down at and the verifying scan's
+// estimate (map frame, placed in the world by the autonomy's map_in_world); both must lie
+// near the true final position of the object that ended nearest the spot.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "server/autonomy/autonomy.h"
@@ -36,6 +40,9 @@ struct Outcome {
   int reported_moved = 0;
   double explore_time = 0.0, identify_time = 0.0, transfer_time = 0.0;
   std::vector<autonomy::ObjectTransferReport> reports;
+  // Per report released on the target: the reported spot and the scan estimate (world
+  // frame) against the true position of the source object nearest the spot (-1: none).
+  std::vector<double> spot_error, seen_error;
   autonomy::BehaviorState state = autonomy::BehaviorState::kIdle;
   std::string error;
 };
@@ -141,6 +148,26 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
     }
   }
   for (const sim::ObjectTruth& t : truth.objects) out.on_floor += t.on_floor ? 1 : 0;
+  const Eigen::Vector3d frame = a.map_in_world().value_or(scenario.robot_start);
+  const auto to_world = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+    return frame.head<2>() + Eigen::Rotation2Dd(frame.z()) * p;
+  };
+  for (const auto& r : out.reports) {
+    out.spot_error.push_back(-1.0);
+    out.seen_error.push_back(-1.0);
+    if (!r.released) continue;
+    const Eigen::Vector2d spot = to_world(r.spot.head<2>());
+    const sim::ObjectTruth* nearest = nullptr;
+    for (const sim::ObjectTruth& t : truth.objects) {
+      bool from_source = false;
+      for (const sim::Object& o : scenario.objects) from_source = from_source || (o.name == t.name && o.table == source_name);
+      if (from_source && (!nearest || (t.position.head<2>() - spot).norm() < (nearest->position.head<2>() - spot).norm()))
+        nearest = &t;
+    }
+    if (!nearest) continue;
+    out.spot_error.back() = (nearest->position.head<2>() - spot).norm();
+    if (r.seen) out.seen_error.back() = (nearest->position.head<2>() - to_world(r.seen->center.head<2>())).norm();
+  }
   return out;
 }
 
@@ -149,9 +176,14 @@ void Print(const char* house, const Outcome& o) {
               "standing (%d in any posture), %d still on the source, %d on the floor; reported moved %d\n",
               house, o.explore_time, o.identify_time, o.transfer_time, o.on_target_standing, o.source_objects,
               o.on_target, o.still_on_source, o.on_floor, o.reported_moved);
-  for (const auto& r : o.reports) {
+  for (size_t i = 0; i < o.reports.size(); ++i) {
+    const auto& r = o.reports[i];
     std::printf("  object %d: %s after %d attempt(s)%s%s\n", r.index, r.moved ? "moved" : "not moved", r.attempts,
                 r.reason.empty() ? "" : ": ", r.reason.c_str());
+    if (r.released) {
+      std::printf("    set down at (%.3f %.3f) in the map: %.1f mm from the truth; scan estimate %.1f mm off\n", r.spot.x(),
+                  r.spot.y(), 1e3 * o.spot_error[i], 1e3 * o.seen_error[i]);
+    }
   }
   if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
 }
@@ -170,6 +202,17 @@ TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfTheDefaultHouse) {
   // until it is nudged outwards).
   EXPECT_EQ(o.on_target_standing, o.source_objects);
   EXPECT_EQ(o.reported_moved, o.source_objects);
+  // Every object reported moved says where it was set down, and the truth agrees within
+  // the behaviour's verify_distance (4 cm), the bound its own check used.
+  for (size_t i = 0; i < o.reports.size(); ++i) {
+    const auto& r = o.reports[i];
+    if (!r.moved) continue;
+    EXPECT_TRUE(r.released) << "object " << r.index;
+    ASSERT_TRUE(r.seen.has_value()) << "object " << r.index;  // moved = the scan saw it at the spot
+    EXPECT_GE(o.spot_error[i], 0.0) << "object " << r.index;
+    EXPECT_LT(o.spot_error[i], 0.04) << "object " << r.index;
+    EXPECT_LT(o.seen_error[i], 0.04) << "object " << r.index;
+  }
 }
 
 // Generated houses, when YOUBOT_TRANSFER_SEEDS lists seeds (e.g. "1,2,3"); a figure run,
