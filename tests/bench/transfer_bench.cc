@@ -6,13 +6,23 @@
 //   - grasp success on the first try (objects moved with one attempt, of all attempted);
 //   - sim time per object and the total mission time (explore + identify + transfer);
 //   - placement: the tilt of the placed objects, their clearance from the target table's
-//     edge and the smallest spacing between them (the API does not expose the spot each
-//     was meant for, so the error against the intended spot is not measured).
-// The default house, plus seeds 1-3 unless --quick. While the server has no transfer
+//     edge and the smallest spacing between them;
+//   - placement error: for every object the behaviour released on the target, the distance
+//     in the plane between the spot it reports (ObjectTransferReport::spot, map frame) and
+//     the true final position of the object that ended nearest it (each true object
+//     matched once); beside it the verifying scan's estimate of the object
+//     (ObjectTransferReport::seen) against the same truth. The map frame goes into the
+//     world through the autonomy's map_in_world (GPS modes) or, in NONE, through one rigid
+//     transform (Horn/Umeyama 2D, tests/unit/localization/rigid_alignment_2d.h) fit on the
+//     robot's trajectory (estimate beside truth once per second of sim time), as the
+//     tables bench does.
+// The default house, plus seeds 1-3 unless --quick. YOUBOT_TRANSFER_MODE = gps (default),
+// periodic or none picks the localization mode. While the server has no transfer
 // behaviour built in, the transfer stage fails at once and the rows say so.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -23,6 +33,7 @@
 #include "sim/world/world.h"
 #include "tests/bench/bench_table.h"
 #include "tests/bench/suites.h"
+#include "tests/unit/localization/rigid_alignment_2d.h"
 
 namespace youbot::bench {
 namespace {
@@ -44,12 +55,33 @@ struct ChainRun {
   int first_try = 0;        // moved after exactly one attempt
   int attempts = 0;
   std::vector<double> tilt_deg, edge_clearance, spacing;  // placed objects
+  std::vector<double> spot_error, seen_error;  // m, released objects: reported spot / scan estimate vs truth
+  int released = 0, seen = 0;
   double wall = 0.0;
 };
 
-ChainRun RunChain(sim::Scenario scenario) {
+struct Mode {
+  std::string name;
+  autonomy::LocalizationMode autonomy;
+  sim::LocalizationMode sim;
+};
+
+Mode ModeFromEnvironment() {
+  const char* v = std::getenv("YOUBOT_TRANSFER_MODE");
+  const std::string m = v ? v : "";
+  if (m == "none") return {"NONE", autonomy::LocalizationMode::kNone, sim::LocalizationMode::kNone};
+  if (m == "periodic")
+    return {"GPS_PERIODIC", autonomy::LocalizationMode::kGpsPeriodic, sim::LocalizationMode::kGpsPeriodic};
+  return {"GPS_ALWAYS", autonomy::LocalizationMode::kGpsAlways, sim::LocalizationMode::kGpsAlways};
+}
+
+Eigen::Vector2d ToWorld(const Eigen::Vector3d& map_in_world, const Eigen::Vector2d& p) {
+  return map_in_world.head<2>() + Eigen::Rotation2Dd(map_in_world.z()) * p;
+}
+
+ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
   ChainRun r;
-  scenario.localization = sim::LocalizationMode::kGpsAlways;
+  scenario.localization = mode.sim;
   std::string error;
   auto world = sim::World::Create(scenario, &error);
   if (!world) {
@@ -70,13 +102,20 @@ ChainRun RunChain(sim::Scenario scenario) {
 
   const auto start = Clock::now();
   sim::SimRobotIO io(*world);
-  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  autonomy::Autonomy a(mode.autonomy);
+  std::vector<Eigen::Vector2d> estimated, true_path;  // the trajectory, once per second
+  int64_t ticks = 0;
   enum class Stage { kExplore, kIdentify, kTransfer, kDone } stage = Stage::kExplore;
   double stage_start = 0.0;
   bool started = false;
+  std::string last_phase;
   while (!world->diverged() && stage != Stage::kDone) {
     const autonomy::SensorFrame& sensors = io.Tick();
     a.Observe(sensors);
+    if (ticks++ % 20 == 0) {
+      estimated.push_back(a.pose().pose.head<2>());
+      true_path.push_back(world->TrueRobotPose().head<2>());
+    }
     if (!started) {
       a.StartExplore({});
       started = true;
@@ -115,11 +154,23 @@ ChainRun RunChain(sim::Scenario scenario) {
         r.failure = "identify did not finish: " + st.error;
         stage = Stage::kDone;
       }
-    } else if (stage == Stage::kTransfer && (!running || elapsed > kTransferLimit)) {
-      r.transfer_time = elapsed;
-      r.transferred = st.state == autonomy::BehaviorState::kSucceeded;
-      if (!r.transferred) r.failure = st.error.empty() ? "transfer did not finish" : st.error;
-      stage = Stage::kDone;
+    } else if (stage == Stage::kTransfer) {
+      // Diagnostics: the pose estimate's error (map frame placed by map_in_world) when an
+      // object is set down and when the verifying scan starts; a jump between the two moves
+      // the object away from its spot in the map frame.
+      if (st.phase != last_phase && (st.phase == "placing" || st.phase == "verifying")) {
+        const Eigen::Vector3d frame = a.map_in_world().value_or(scenario.robot_start);
+        const Eigen::Vector2d e = ToWorld(frame, a.pose().pose.head<2>()) - world->TrueRobotPose().head<2>();
+        std::fprintf(stderr, "    %7.1f s %-9s item %d: pose error (%+.1f %+.1f) mm\n", world->time(), st.phase.c_str(),
+                     a.transfer_progress().item, 1e3 * e.x(), 1e3 * e.y());
+      }
+      last_phase = st.phase;
+      if (!running || elapsed > kTransferLimit) {
+        r.transfer_time = elapsed;
+        r.transferred = st.state == autonomy::BehaviorState::kSucceeded;
+        if (!r.transferred) r.failure = st.error.empty() ? "transfer did not finish" : st.error;
+        stage = Stage::kDone;
+      }
     }
     io.StepControlPeriod();
   }
@@ -155,6 +206,40 @@ ChainRun RunChain(sim::Scenario scenario) {
     for (const Eigen::Vector2d& q : placed) r.spacing.push_back((p - q).norm());
     placed.push_back(p);
   }
+  // Placement error, in the world: the reported spots and scan estimates through the map frame.
+  estimated.push_back(a.pose().pose.head<2>());
+  true_path.push_back(world->TrueRobotPose().head<2>());
+  const Eigen::Vector3d frame = mode.autonomy == autonomy::LocalizationMode::kNone
+                                    ? test::AlignRigid2D(estimated, true_path)
+                                    : a.map_in_world().value_or(scenario.robot_start);
+  std::vector<bool> matched(truth.objects.size(), false);
+  for (const autonomy::ObjectTransferReport& rep : a.transfers()) {
+    if (!rep.released) continue;
+    ++r.released;
+    const Eigen::Vector2d spot = ToWorld(frame, rep.spot.head<2>());
+    int best = -1;
+    for (size_t i = 0; i < truth.objects.size(); ++i) {
+      bool from_source = false;
+      for (const sim::Object& o : scenario.objects)
+        from_source = from_source || (o.name == truth.objects[i].name && o.table == source->name);
+      if (!from_source || matched[i]) continue;
+      if (best < 0 || (truth.objects[i].position.head<2>() - spot).norm() <
+                          (truth.objects[best].position.head<2>() - spot).norm())
+        best = static_cast<int>(i);
+    }
+    if (best < 0) continue;
+    matched[best] = true;
+    const Eigen::Vector2d t = truth.objects[best].position.head<2>();
+    r.spot_error.push_back((spot - t).norm());
+    std::fprintf(stderr, "    object %d: spot (%.3f %.3f), %s at (%.3f %.3f): %.1f mm", rep.index, spot.x(), spot.y(),
+                 truth.objects[best].name.c_str(), t.x(), t.y(), 1e3 * r.spot_error.back());
+    if (rep.seen) {
+      ++r.seen;
+      r.seen_error.push_back((ToWorld(frame, rep.seen->center.head<2>()) - t).norm());
+      std::fprintf(stderr, ", scan estimate %.1f mm off", 1e3 * r.seen_error.back());
+    }
+    std::fprintf(stderr, "\n");
+  }
   r.wall = std::chrono::duration<double>(Clock::now() - start).count();
   return r;
 }
@@ -176,11 +261,14 @@ bool RunTransfer(const BenchOptions& options) {
   if (!options.quick)
     for (uint32_t seed : kTransferSeeds) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
 
+  const Mode mode = ModeFromEnvironment();
+  int released = 0, seen = 0;
+  std::vector<double> spot_error, seen_error;
   int source = 0, standing = 0, floor = 0, reported = 0, attempted = 0, first_try = 0, attempts = 0, succeeded = 0;
   std::vector<double> per_object, total, tilt, clearance, spacing, explore, identify;
   bool any_transfer = false;
   for (const House& h : houses) {
-    const ChainRun r = RunChain(h.scenario);
+    const ChainRun r = RunChain(h.scenario, mode);
     std::fprintf(stderr,
                  "transfer bench: %s: explore %.0f s, identify %.0f s, transfer %.0f s of sim time; %d/%d standing "
                  "on the target, %d on the floor, %d reported moved, %d attempts (%.0f s wall)%s%s\n",
@@ -204,10 +292,14 @@ bool RunTransfer(const BenchOptions& options) {
     tilt.insert(tilt.end(), r.tilt_deg.begin(), r.tilt_deg.end());
     clearance.insert(clearance.end(), r.edge_clearance.begin(), r.edge_clearance.end());
     spacing.insert(spacing.end(), r.spacing.begin(), r.spacing.end());
+    spot_error.insert(spot_error.end(), r.spot_error.begin(), r.spot_error.end());
+    seen_error.insert(seen_error.end(), r.seen_error.begin(), r.seen_error.end());
+    released += r.released;
+    seen += r.seen;
   }
   const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
   const auto min_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 0.0); };
-  BenchTable table("Transfer from the easy table, full chain, GPS_ALWAYS, " + std::to_string(houses.size()) +
+  BenchTable table("Transfer from the easy table, full chain, " + mode.name + ", " + std::to_string(houses.size()) +
                    " houses");
   table.Add("transfers that succeeded", succeeded, "", "houses", static_cast<double>(houses.size()));
   table.Add("objects standing on the target (tilt < 10 deg)", standing, "", "objects on the easy tables", source);
@@ -221,6 +313,13 @@ bool RunTransfer(const BenchOptions& options) {
   table.Add("placed tilt max", max_of(tilt), "deg");
   table.Add("placed clearance from the table edge min", 1e3 * min_of(clearance), "mm");
   table.Add("placed spacing between objects min", 1e3 * min_of(spacing), "mm");
+  table.Add("objects released on the target (the placement error's samples)", released, "", "objects attempted",
+            attempted);
+  table.Add("placement error p50 (reported spot to the true final position)", 1e3 * Quantile(spot_error, 0.5), "mm");
+  table.Add("placement error max", 1e3 * max_of(spot_error), "mm");
+  table.Add("released objects the verifying scan saw at their spot", seen, "", "objects released", released);
+  table.Add("verifying scan's estimate error p50 (to the same truth)", 1e3 * Quantile(seen_error, 0.5), "mm");
+  table.Add("verifying scan's estimate error max", 1e3 * max_of(seen_error), "mm");
   table.Print();
   if (!any_transfer)
     std::printf("(no grasp was attempted: an earlier stage failed; see the lines on stderr)\n");
