@@ -59,27 +59,6 @@ TEST(SlamLocalization, ThreeTimesTheWheelSlipStaysWithinTenCentimetres) {
   EXPECT_LT(with.ate_rmse, with.odometry_rmse);
 }
 
-// With loop closure off, the error of local matching accumulates along the route. One
-// route need not show it (house 2's second half was lower, 6.5 against 7.6 cm, once the
-// explore stack changed its route), so over houses 2, 3 and 4 together: the second halves'
-// error exceeds the first halves'. Measured: 7.6/6.5, 3.3/4.9, 6.3/8.2 cm (house 1:
-// 7.3/3.5, houses 5 and 6: 3.3/4.5, 4.6/5.7 cm).
-TEST(SlamLocalization, WithoutLoopClosureTheErrorGrows) {
-  const std::string no_closure = R"({"slam": {"slam": {"pose_graph": {"loop_closure_enabled": false}}}})";
-  double first = 0.0, second = 0.0;
-  int grew = 0;
-  for (const uint32_t house : {2u, 3u, 4u}) {
-    const SlamExplorationResult without =
-        RunSlamExploration(MakeHouse(15.0, 15.0, 3, 3, house), LocalizationMode::kNone, no_closure, 600.0, 3.0);
-    Print(("NONE slip x3, no closure, house " + std::to_string(house)).c_str(), without);
-    first += without.first_half_rmse;
-    second += without.second_half_rmse;
-    grew += without.second_half_rmse > without.first_half_rmse;
-  }
-  EXPECT_GT(second, first);
-  EXPECT_GE(grew, 2);
-}
-
 // More routes with 3x slip: other houses and encoder seeds stay within the 10 cm bar and
 // far below dead reckoning. (Closures against no closures is measured, not asserted: on
 // houses 2, 3 and 4 closures gave 5.4 / 5.4 / 4.9 cm against 3.7 / 5.0 / 5.7 cm without;

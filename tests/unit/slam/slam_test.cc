@@ -43,13 +43,14 @@ struct SyntheticRun {
   double slam_mean_error = 0.0;
   double slam_max_error = 0.0;
   double odometry_mean_error = 0.0;
+  std::vector<double> lap_mean_error;  // SLAM, per lap of the route
   int loop_closures = 0;
   double max_tick_ms = 0.0;
 };
 
-SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed) {
+SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed, int laps = 2) {
   const SyntheticWorld world = SyntheticWorld::Default();
-  const std::vector<Rigid2d> truth = Route(2);
+  const std::vector<Rigid2d> truth = Route(laps);
   std::mt19937 rng(seed);
   std::normal_distribution<double> unit(0.0, 1.0);
   Slam2D slam(options);
@@ -78,13 +79,19 @@ SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed) {
   }
   slam.Finish();
   const auto& nodes = slam.pose_graph().nodes();
-  // Node times are 0.05 * index.
+  // Node times are 0.05 * index; every lap has the same number of poses.
+  std::vector<double> lap_sum(laps, 0.0);
+  std::vector<int> lap_nodes(laps, 0);
   for (const PoseGraphNode& node : nodes) {
     const size_t i = static_cast<size_t>(std::lround(node.time / 0.05));
     const double e = (node.global_pose.translation() - (start_inverse * truth[i]).translation()).norm();
     slam_sum += e;
     run.slam_max_error = std::max(run.slam_max_error, e);
+    const size_t lap = i * laps / truth.size();
+    lap_sum[lap] += e;
+    ++lap_nodes[lap];
   }
+  for (int lap = 0; lap < laps; ++lap) run.lap_mean_error.push_back(lap_sum[lap] / std::max(1, lap_nodes[lap]));
   run.slam_mean_error = slam_sum / nodes.size();
   run.odometry_mean_error = odom_sum / truth.size();
   run.loop_closures = slam.pose_graph().statistics().num_loop_closures;
@@ -105,6 +112,23 @@ TEST(Slam2D, MapsTheSyntheticRoomFarBetterThanOdometry) {
   EXPECT_LT(run.slam_mean_error, 0.05);
   EXPECT_LT(run.slam_max_error, 0.15);
   EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
+}
+
+// With loop closure off, the error of local matching accumulates lap after lap; with it
+// on, the later laps are tied back to the first.
+TEST(Slam2D, WithoutLoopClosureTheErrorGrowsLapByLap) {
+  constexpr int kLaps = 3;
+  SlamOptions off = SyntheticOptions();
+  off.pose_graph.loop_closure_enabled = false;
+  const SyntheticRun without = RunSynthetic(off, 1, kLaps);
+  const SyntheticRun with = RunSynthetic(SyntheticOptions(), 1, kLaps);
+  for (int lap = 0; lap < kLaps; ++lap) {
+    std::printf("lap %d: mean error without loop closure %.4f m, with %.4f m\n", lap + 1, without.lap_mean_error[lap],
+                with.lap_mean_error[lap]);
+  }
+  EXPECT_EQ(without.loop_closures, 0);
+  EXPECT_GT(without.lap_mean_error[kLaps - 1], 1.5 * without.lap_mean_error[0]);
+  EXPECT_LT(with.lap_mean_error[kLaps - 1], 0.5 * without.lap_mean_error[kLaps - 1]);
 }
 
 // pose_graph.new_node_searches_first (off by default; measured worse on the synthetic
