@@ -406,12 +406,11 @@ grpc::Status SimRunner::DoReset(ResetSpec spec) {
   return grpc::Status::OK;
 }
 
-grpc::Status SimRunner::SetSpeed(double speed, v1::SimulationStatus* out) {
+grpc::Status SimRunner::ChangeStatus(std::function<void()> change, v1::SimulationStatus* out) {
   auto status = std::make_shared<v1::SimulationStatus>();
   grpc::Status st = Call(
-      [this, speed, status] {
-        speed_ = speed;
-        Reanchor();
+      [this, change = std::move(change), status] {
+        change();
         PublishStatus();
         *status = BuildStatus();
         return grpc::Status::OK;
@@ -419,36 +418,33 @@ grpc::Status SimRunner::SetSpeed(double speed, v1::SimulationStatus* out) {
       options_.command_timeout);
   if (st.ok() && out) *out = *status;
   return st;
+}
+
+grpc::Status SimRunner::SetSpeed(double speed, v1::SimulationStatus* out) {
+  return ChangeStatus(
+      [this, speed] {
+        speed_ = speed;
+        Reanchor();
+      },
+      out);
 }
 
 grpc::Status SimRunner::Pause(v1::SimulationStatus* out) {
-  auto status = std::make_shared<v1::SimulationStatus>();
-  grpc::Status st = Call(
-      [this, status] {
+  return ChangeStatus(
+      [this] {
         paused_ = true;
         rtf_ = 0.0;
-        PublishStatus();
-        *status = BuildStatus();
-        return grpc::Status::OK;
       },
-      options_.command_timeout);
-  if (st.ok() && out) *out = *status;
-  return st;
+      out);
 }
 
 grpc::Status SimRunner::Resume(v1::SimulationStatus* out) {
-  auto status = std::make_shared<v1::SimulationStatus>();
-  grpc::Status st = Call(
-      [this, status] {
+  return ChangeStatus(
+      [this] {
         paused_ = false;
         Reanchor();
-        PublishStatus();
-        *status = BuildStatus();
-        return grpc::Status::OK;
       },
-      options_.command_timeout);
-  if (st.ok() && out) *out = *status;
-  return st;
+      out);
 }
 
 grpc::Status SimRunner::GroundTruth(v1::GroundTruth* out) {

@@ -132,6 +132,8 @@ class SimRunner {
   // Runs `fn` on the sim thread and waits for it; UNAVAILABLE when the sim does not answer.
   grpc::Status Call(std::function<grpc::Status()> fn, std::chrono::milliseconds timeout);
   Ack CallAck(std::function<grpc::Status()> fn);
+  // Runs `change` on the sim thread, publishes the status and returns it in `out`.
+  grpc::Status ChangeStatus(std::function<void()> change, v1::SimulationStatus* out);
   bool Post(std::function<void()> fn);
   void Loop();
   void DrainMailbox();
