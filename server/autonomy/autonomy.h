@@ -100,8 +100,9 @@ struct ObjectTransferReport {
   // no ground truth): released = the arm let go of it over `spot` on the target table.
   bool released = false;
   Eigen::Vector3d spot = Eigen::Vector3d::Zero();  // m, the spot chosen and the table top's height
-  // The verifying scan's estimate of the object within verify_distance of the spot (centre,
-  // size, shape, posture); empty when that scan saw none there.
+  // The verifying scan's estimate of the object nearest the spot within half the spot
+  // spacing (7 cm by default; moved needs it within verify_distance, 4 cm): centre, size,
+  // shape, posture. Empty when that scan saw none there.
   std::optional<ObservedObjectReport> seen;
 };
 

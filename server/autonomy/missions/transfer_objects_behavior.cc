@@ -608,13 +608,14 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
 
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
   bool standing = false, there = false;
-  const perception::ObjectEstimate* nearest = nullptr;
+  const perception::ObjectEstimate* nearest = nullptr;  // reported: within half the spot spacing
   for (const perception::ObjectEstimate& o : a.objects) {
-    if ((o.center.head<2>() - spot_).norm() < options_.verify_distance) {
+    const double d = (o.center.head<2>() - spot_).norm();
+    if (d < options_.verify_distance) {
       there = true;
       standing = standing || o.posture == perception::ObjectPosture::kStanding;
-      if (!nearest || (o.center.head<2>() - spot_).norm() < (nearest->center.head<2>() - spot_).norm()) nearest = &o;
     }
+    if (d < 0.5 * options_.placement.spacing && (!nearest || d < (nearest->center.head<2>() - spot_).norm())) nearest = &o;
   }
   placed_.push_back(spot_);
   ObjectTransferReport r;
