@@ -43,6 +43,10 @@ SlamUpdate Slam2D::AddScan(const SlamInput& input) {
       update.optimized = update.optimized || pose_graph_.optimized_last_call();
     }
     update.global_ms = MillisecondsSince(global_start);
+  } else {
+    const auto global_start = std::chrono::steady_clock::now();
+    pose_graph_.AddScanWithoutNode();
+    update.global_ms = MillisecondsSince(global_start);
   }
   update.global_pose = global_pose();
   return update;

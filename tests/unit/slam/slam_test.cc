@@ -45,11 +45,13 @@ struct SyntheticRun {
   double odometry_mean_error = 0.0;
   int loop_closures = 0;
   double max_tick_ms = 0.0;
+  size_t pending_searches_at_end = 0;  // before Finish
+  int searches_at_end = 0;
 };
 
-SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed) {
+SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed, int laps = 2) {
   const SyntheticWorld world = SyntheticWorld::Default();
-  const std::vector<Rigid2d> truth = Route(2);
+  const std::vector<Rigid2d> truth = Route(laps);
   std::mt19937 rng(seed);
   std::normal_distribution<double> unit(0.0, 1.0);
   Slam2D slam(options);
@@ -76,6 +78,8 @@ SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed) {
     const Rigid2d expected = start_inverse * truth[i];
     odom_sum += (odometry.translation() - expected.translation()).norm();
   }
+  run.pending_searches_at_end = slam.pose_graph().statistics().pending_searches;
+  run.searches_at_end = slam.pose_graph().statistics().num_searches;
   slam.Finish();
   const auto& nodes = slam.pose_graph().nodes();
   // Node times are 0.05 * index.
@@ -120,6 +124,38 @@ TEST(Slam2D, NewNodeSearchesFirstStillClosesTheLoops) {
               run.slam_mean_error, run.slam_max_error, run.odometry_mean_error, run.loop_closures);
   EXPECT_GT(run.loop_closures, 10);
   EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
+}
+
+// pose_graph.max_searches_per_scan (off by default; measured no better in the real sim,
+// see the README) runs queued searches on the scans between nodes: the backlog left at
+// the end of one lap shrinks, more searches run while driving, and the run
+// stays far better than odometry. longest_loop_first only reorders the queue.
+TEST(Slam2D, SearchesBetweenNodesDrainTheBacklog) {
+  const SyntheticRun base = RunSynthetic(SyntheticOptions(), 1, 1);
+  SlamOptions options = SyntheticOptions();
+  options.pose_graph.max_searches_per_scan = 2;
+  EXPECT_EQ(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"max_searches_per_scan": 2}})"))
+                .pose_graph.max_searches_per_scan,
+            2);
+  const SyntheticRun run = RunSynthetic(options, 1, 1);
+  std::printf("synthetic, 2 searches per scan: SLAM mean %.4f m (max %.4f), %d loop closures, %d searches, %zu "
+              "pending at the end (without: %d searches, %zu pending)\n",
+              run.slam_mean_error, run.slam_max_error, run.loop_closures, run.searches_at_end,
+              run.pending_searches_at_end, base.searches_at_end, base.pending_searches_at_end);
+  EXPECT_GT(base.pending_searches_at_end, 0u);
+  EXPECT_LT(run.pending_searches_at_end, base.pending_searches_at_end);
+  EXPECT_GT(run.searches_at_end, base.searches_at_end);
+  EXPECT_GT(run.loop_closures, 5);
+  EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
+
+  options.pose_graph.longest_loop_first = true;
+  EXPECT_TRUE(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"longest_loop_first": true}})"))
+                  .pose_graph.longest_loop_first);
+  const SyntheticRun longest = RunSynthetic(options, 1, 1);
+  std::printf("synthetic, 2 per scan, longest loop first: SLAM mean %.4f m (max %.4f), %d loop closures\n",
+              longest.slam_mean_error, longest.slam_max_error, longest.loop_closures);
+  EXPECT_GT(longest.loop_closures, 5);
+  EXPECT_LT(longest.slam_mean_error, 0.2 * longest.odometry_mean_error);
 }
 
 TEST(SlamOptions, JsonRoundTripOverridesAndErrors) {
