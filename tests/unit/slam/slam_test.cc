@@ -139,9 +139,9 @@ TEST(Slam2D, SearchesBetweenNodesDrainTheBacklog) {
             2);
   const SyntheticRun run = RunSynthetic(options, 1, 1);
   std::printf("synthetic, 2 searches per scan: SLAM mean %.4f m (max %.4f), %d loop closures, %d searches, %zu "
-              "pending at the end (without: %d searches, %zu pending)\n",
+              "pending at the end (without: mean %.4f m, %d searches, %zu pending)\n",
               run.slam_mean_error, run.slam_max_error, run.loop_closures, run.searches_at_end,
-              run.pending_searches_at_end, base.searches_at_end, base.pending_searches_at_end);
+              run.pending_searches_at_end, base.slam_mean_error, base.searches_at_end, base.pending_searches_at_end);
   EXPECT_GT(base.pending_searches_at_end, 0u);
   EXPECT_LT(run.pending_searches_at_end, base.pending_searches_at_end);
   EXPECT_GT(run.searches_at_end, base.searches_at_end);
