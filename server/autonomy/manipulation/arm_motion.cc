@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace youbot::autonomy::manipulation {
 namespace {
@@ -116,23 +117,32 @@ std::vector<ArmMotionPlanner::Probe> ArmMotionPlanner::Probes(const JointVector&
   AddBoxPoints(f.j5, {-0.011, -pads, 0.035}, {0.011, pads, 0.080}, false, &out);
   if (held) {
     const Eigen::Isometry3d frame = f.grasp * Eigen::Translation3d(held->center) * Eigen::Isometry3d(held->rotation);
+    const size_t first = out.size();
     AddBoxPoints(frame, -held->half, held->half, false, &out);
+    for (size_t i = first; i < out.size(); ++i) out[i].held = true;
   }
   return out;
 }
 
 std::optional<std::string> ArmMotionPlanner::Collision(const JointVector& q, const ArmWorld& world,
                                                        const std::optional<HeldObject>& held) const {
+  return CollisionWithin(q, world, held, options_.table_margin);
+}
+
+std::optional<std::string> ArmMotionPlanner::CollisionWithin(const JointVector& q, const ArmWorld& world,
+                                                             const std::optional<HeldObject>& held,
+                                                             double held_margin) const {
   for (const Probe& p : Probes(q, held, world.gripper_closed)) {
+    const double margin = p.held ? std::max(held_margin, options_.table_margin) : options_.table_margin;
     if (p.point.z() - p.radius < world.floor_z + options_.floor_margin) return "floor";
     for (const ObstacleBox& b : world.robot) {
       if (BoxDistance(p.point, b) < p.radius + options_.robot_margin) return "robot " + b.name;
     }
     for (const ObstacleBox& b : world.boxes) {
-      if (BoxDistance(p.point, b) < p.radius + options_.table_margin) return b.name.empty() ? "box" : b.name;
+      if (BoxDistance(p.point, b) < p.radius + margin) return b.name.empty() ? "box" : b.name;
     }
     for (const TableObstacle& t : world.tables) {
-      if (TableDistance(p.point, t) < p.radius + options_.table_margin) return "table";
+      if (TableDistance(p.point, t) < p.radius + margin) return "table";
     }
   }
   return std::nullopt;
@@ -151,7 +161,7 @@ MotionResult ArmMotionPlanner::Segment(const JointVector& from, const JointVecto
     const double a = static_cast<double>(k) / checks;
     JointVector q;
     for (int i = 0; i < 5; ++i) q[i] = from[i] + a * (to[i] - from[i]);
-    if (auto hit = Collision(q, world, held)) {
+    if (auto hit = CollisionWithin(q, world, held, options_.held_margin)) {
       r.error = "joint move hits the " + *hit;
       return r;
     }
@@ -170,22 +180,45 @@ MotionResult ArmMotionPlanner::JointMove(const JointVector& from, const JointVec
   }
   MotionResult direct = Segment(from, to, world, held);
   if (direct.ok) return direct;
-  // Through the retract pose: up with j1 fixed, turn j1, down to the target.
-  const JointVector up_from = {from[0], options_.retract[1], options_.retract[2], options_.retract[3], from[4]};
-  const JointVector up_to = {to[0], options_.retract[1], options_.retract[2], options_.retract[3], to[4]};
-  MotionResult a = Segment(from, up_from, world, held);
-  MotionResult b = a.ok ? Segment(up_from, up_to, world, held) : MotionResult{};
-  MotionResult c = b.ok ? Segment(up_to, to, world, held) : MotionResult{};
-  if (!a.ok || !b.ok || !c.ok) {
-    r.error = direct.error + "; and through the retract pose: " +
-              (!a.ok ? a.error : !b.ok ? b.error : c.error);
+  // Through a retract pose: up with j1 fixed, turn j1, down to the target.
+  std::vector<std::pair<JointVector, JointVector>> retracts;
+  if (!held) {
+    retracts.push_back({{from[0], options_.retract[1], options_.retract[2], options_.retract[3], from[4]},
+                        {to[0], options_.retract[1], options_.retract[2], options_.retract[3], to[4]}});
+  } else {
+    for (double j2 : options_.held_retract_j2) {
+      const auto up_from = HeldRetract(from, j2);
+      const auto up_to = HeldRetract(to, j2);
+      if (up_from && up_to) retracts.push_back({*up_from, *up_to});
+    }
+  }
+  std::string error = retracts.empty() ? std::string("no retract pose within the joint limits") : std::string();
+  for (const auto& [up_from, up_to] : retracts) {
+    MotionResult a = Segment(from, up_from, world, held);
+    MotionResult b = a.ok ? Segment(up_from, up_to, world, held) : MotionResult{};
+    MotionResult c = b.ok ? Segment(up_to, to, world, held) : MotionResult{};
+    if (!a.ok || !b.ok || !c.ok) {
+      if (error.empty()) error = !a.ok ? a.error : !b.ok ? b.error : c.error;
+      continue;
+    }
+    r.ok = true;
+    r.trajectory = a.trajectory;
+    r.trajectory.Append(b.trajectory);
+    r.trajectory.Append(c.trajectory);
     return r;
   }
-  r.ok = true;
-  r.trajectory = a.trajectory;
-  r.trajectory.Append(b.trajectory);
-  r.trajectory.Append(c.trajectory);
+  r.error = direct.error + "; and through the retract pose: " + error;
   return r;
+}
+
+std::optional<JointVector> ArmMotionPlanner::HeldRetract(const JointVector& q, double j2) const {
+  const ArmGeometry& g = kinematics_.geometry();
+  const double m = options_.held_retract_margin;
+  const double pitch = q[1] + q[2] + q[3];
+  const double j4 = std::clamp(pitch - j2, g.lower[3] + m, g.upper[3] - m);
+  const double j3 = pitch - j2 - j4;
+  if (j3 < g.lower[2] + m || j3 > g.upper[2] - m || j2 < g.lower[1] + m || j2 > g.upper[1] - m) return std::nullopt;
+  return JointVector{q[0], j2, j3, j4, q[4]};
 }
 
 MotionResult ArmMotionPlanner::CartesianMove(const JointVector& from, const GripperPose& to, const ArmWorld& world,

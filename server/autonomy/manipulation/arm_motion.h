@@ -6,7 +6,9 @@
 //     cannot switch mid-move (a jump larger than max_joint_step is reported).
 //   * Joint-space moves: straight in joint space when collision free; otherwise through a
 //     retract pose (j2..j4 of `retract`, keeping j1 and j5), turning j1 only while
-//     retracted.
+//     retracted. Holding an object, the retract keeps each end's gripper pitch (j2 + j3 + j4)
+//     so the object stays as it was held (the straight-up retract turns a top-down grasp
+//     upside down), and the held object keeps `held_margin` from tables and boxes.
 //   * Collision model: the links as chains of spheres along j2-j3, j3-j4, j4-j5, the palm and
 //     the (open) finger pads as corner and centre points of their boxes, and an optional
 //     held object (a box in the grasp frame) as its corners. Obstacles: boxes (the robot's
@@ -69,11 +71,19 @@ struct MotionOptions {
   double max_joint_step = 0.25;     // rad between Cartesian samples before it counts as a branch jump
   double check_step = 0.03;         // rad, largest joint change between collision checks
   JointVector retract = {0.0, 0.0, 0.0, 0.0, 0.0};  // j2..j4 used as the retract pose
+  // Holding an object: j2 values of the pitch-keeping retract, tried in order (j3 = 0 or
+  // j4 at its limit minus limit_margin, so the forearm is as upright as the pitch allows).
+  std::vector<double> held_retract_j2 = {0.0, -0.3, 0.3};
+  double held_retract_margin = 0.05;  // rad kept from j3's and j4's limits there
   // Collision model.
   double link_radius = 0.035;       // m, spheres along the links
   double sphere_step = 0.02;        // m between spheres
   double robot_margin = 0.015;      // m kept from the robot's own body
   double table_margin = 0.005;      // m kept from tables and boxes
+  // m kept between a held object and tables or boxes in joint moves: the arm does not
+  // follow a joint move exactly under load, and a held box swung in 5 mm above the
+  // planned clearance caught the rim of the target table and tilted 30 deg in the gripper.
+  double held_margin = 0.03;
   double floor_margin = 0.02;       // m
   IkOptions ik;                     // IK for Cartesian waypoints
   // The empty gripper is symmetric under a half turn of the roll: Cartesian moves without an
@@ -111,6 +121,7 @@ class ArmMotionPlanner {
     Eigen::Vector3d point;
     double radius;
     bool arm_link;  // false for the gripper and the held object
+    bool held = false;  // a point of the held object
   };
   std::vector<Probe> Probes(const JointVector& q, const std::optional<HeldObject>& held = std::nullopt,
                             bool gripper_closed = false) const;
@@ -126,9 +137,15 @@ class ArmMotionPlanner {
                              const std::optional<IkOptions>& ik = std::nullopt) const;
 
  private:
-  // Straight joint-space segment, checked; empty error when free.
+  // Straight joint-space segment, checked (the held object with held_margin); empty error
+  // when free.
   MotionResult Segment(const JointVector& from, const JointVector& to, const ArmWorld& world,
                        const std::optional<HeldObject>& held) const;
+  std::optional<std::string> CollisionWithin(const JointVector& q, const ArmWorld& world,
+                                             const std::optional<HeldObject>& held, double held_margin) const;
+  // The pitch-keeping retract pose above q with j2 = `j2` (nothing when j3 would leave its
+  // limits).
+  std::optional<JointVector> HeldRetract(const JointVector& q, double j2) const;
 
   ArmKinematics kinematics_;
   MotionOptions options_;

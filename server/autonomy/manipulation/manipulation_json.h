@@ -21,8 +21,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArmGeometry, j1, j2, l2, l3, j5,
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IkOptions, limit_margin, roll_symmetric, allow_flip, allow_elbow_down,
                                                 seed_weights, flip_penalty, elbow_down_penalty, reach_tolerance)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(MotionOptions, joint_speed, linear_speed, angular_speed, min_duration,
-                                                dt, max_joint_step, check_step, retract, link_radius, sphere_step,
-                                                robot_margin, table_margin, floor_margin, ik,
+                                                dt, max_joint_step, check_step, retract, held_retract_j2,
+                                                held_retract_margin, link_radius, sphere_step, robot_margin,
+                                                table_margin, held_margin, floor_margin, ik,
                                                 symmetric_gripper)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DockOptions, standoff, bearing_search, bearing_step,
                                                 alignment_tolerance)

@@ -1,7 +1,9 @@
 // Grasp, placement and docking geometry on synthetic object estimates.
 #include "server/autonomy/manipulation/grasp_planner.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -337,5 +339,76 @@ TEST(Placement, SpotsChosenOneAfterAnotherStayClearOfThePlacedOnes) {
   EXPECT_FALSE(ChoosePlacementSpot(kTable, all, reference, o).has_value());
 }
 
+
+// Carrying a held object over the target table to the spot (stow -> above the spot) with
+// another object standing on the table: the move must keep the object as it was picked and
+// keep held_margin from the table. The seed-10 run through the server (mode NONE) turned a
+// held box upside down here: the direct move hit the other object and the fallback went
+// through the straight-up retract pose (pitch 0); the box slid out. In a seed-1 run
+// (GPS_ALWAYS) a held box swung in low over the rim, caught it and fell off the table.
+TEST(GraspPlanner, CarryOverTheSpotKeepsTheObjectUprightAndClearOfTheTable) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const double bearing = 2.0;
+  const Eigen::Vector3d base = DockPose(kTable, bearing);
+  const PlacementOptions spacing{0.08, 0.14};
+  int moves = 0, detours = 0;
+  for (double height : {0.06, 0.14}) {
+    const GraspPlan g = PlanGrasp(Standing(OnRay(bearing + 0.1, 0.28), height, ObjectShape::kBox, bearing), base,
+                                  kTable, planner, {0, 0, 0, 0, 0});
+    ASSERT_TRUE(g.ok) << g.reason;
+    const MotionResult stow = PlanStow(g, planner, g.q_lift);
+    ASSERT_TRUE(stow.ok) << stow.error;
+    const JointVector q0 = stow.trajectory.points.back();
+    for (double target_bearing : {-2.0, 0.5}) {
+      const Eigen::Vector3d at = DockPose(kTable, target_bearing);
+      const Eigen::Vector2d centre = MapToBase(at, {kTable.center.x(), kTable.center.y(), 0}).head<2>();
+      for (const Eigen::Vector2d& spot : PlacementCandidates(kTable, spacing)) {
+        const PlacePlan p = PlanPlace(g, spot, at, kTable, planner, q0);
+        if (!p.ok) continue;
+        for (const Eigen::Vector2d& other : PlacementCandidates(kTable, spacing)) {
+          if ((other - spot).norm() < spacing.spacing - 0.01) continue;
+          ArmWorld world;
+          world.robot = RobotBody();
+          world.tables.push_back({centre, kTable.radius, kTable.height});
+          ObstacleBox box;
+          box.center = MapToBase(at, {other.x(), other.y(), kTable.height + 0.07});
+          box.half = {0.035, 0.035, 0.07};
+          world.boxes.push_back(box);
+          const MotionResult m = planner.JointMove(q0, p.q_above, world, g.held);
+          if (!m.ok) continue;
+          ++moves;
+          double direct = planner.options().min_duration;
+          for (int i = 0; i < 5; ++i) {
+            direct = std::max(direct, std::fabs(p.q_above[i] - q0[i]) / planner.options().joint_speed[i]);
+          }
+          detours += m.trajectory.duration() > direct + 0.1 ? 1 : 0;
+          for (int n = 0; n <= 100; ++n) {
+            const JointVector q = m.trajectory.Sample(m.trajectory.duration() * n / 100);
+            const Eigen::Vector3d axis = k.GraspFrame(q).linear() * g.axis_in_gripper;
+            ASSERT_LT(std::acos(std::clamp(axis.z(), -1.0, 1.0)), 0.02)
+                << "height " << height << " spot " << spot.transpose() << " other " << other.transpose() << " at "
+                << n;
+            const Eigen::Isometry3d object =
+                k.GraspFrame(q) * Eigen::Translation3d(g.held.center) * Eigen::Isometry3d(g.held.rotation);
+            for (int c = 0; c < 8; ++c) {
+              const Eigen::Vector3d h = g.held.half;
+              const Eigen::Vector3d corner =
+                  object * Eigen::Vector3d((c & 1) ? h.x() : -h.x(), (c & 2) ? h.y() : -h.y(), (c & 4) ? h.z() : -h.z());
+              const double radial = (corner.head<2>() - centre).norm() - kTable.radius;
+              const double gap = radial > 0 ? std::hypot(radial, std::max(0.0, corner.z() - kTable.height))
+                                            : corner.z() - kTable.height;
+              ASSERT_GT(gap, planner.options().held_margin - 0.003)
+                  << "height " << height << " spot " << spot.transpose() << " at " << n;
+            }
+          }
+        }
+      }
+    }
+  }
+  // Most moves go straight; some need the detour over the other object.
+  EXPECT_GT(moves, 150);
+  EXPECT_GT(detours, 0);
+}
 }  // namespace
 }  // namespace youbot::autonomy::manipulation
