@@ -185,6 +185,7 @@ void TransferObjectsBehavior::TravelTo(Site site, double bearing) {
   site_ = site;
   bearing_ = bearing;
   plans_ = 0;
+  last_plan_time_ = -1e9;
   leg_best_ = 1e9;
   if (leave) {
     phase_ = Phase::kUndocking;
@@ -802,6 +803,8 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
         const Eigen::Vector2d d = input.pose.head<2>() - table(site_).center;
         bearing_ = std::atan2(d.y(), d.x());
       }
+      if (input.time - last_plan_time_ < options_.replan_wait) break;
+      last_plan_time_ = input.time;
       if (plans_ >= options_.max_plans || !PlanLeg(input, mapper)) {
         if (++plans_ > options_.max_plans) {
           Finish(BehaviorState::kFailed, std::string("no path to the ") + SiteName(site_ == Site::kSource) +

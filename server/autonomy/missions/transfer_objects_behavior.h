@@ -7,7 +7,8 @@
 //               the table); other offsets, then other bearings, when its cell is blocked;
 //   approaching the holonomic path follower along it; a blocked path or stuck_timeout
 //               without stuck_progress replans; a leg fails after max_plans plans without
-//               stuck_progress towards its end (progress gives the budget back);
+//               stuck_progress towards its end (progress gives the budget back); plan
+//               attempts are replan_wait apart, the base standing still in between;
 //   docking     closed loop on the pose estimate (manipulation/table_docking.h): to the
 //               staging pose, then in along the dock circle to the dock pose at the wanted
 //               bearing (moving between bearings at one table follows the circle too);
@@ -138,6 +139,9 @@ struct TransferObjectsOptions {
   double stuck_timeout = 8.0;     // s without stuck_progress while approaching
   double stuck_progress = 0.15;   // m
   int max_plans = 6;              // plans per leg without stuck_progress towards its end before it fails
+  // s between plan attempts on a leg (the base stands still meanwhile): a path blocked on
+  // every tick, or no path at all, spent the whole budget in under a second before.
+  double replan_wait = 1.0;
   double escape_radius = 0.35;    // m
   double cancel_timeout = 20.0;   // s for the arm to stow after Cancel()
   double max_duration = 0.0;      // s of sim time, 0 = no limit
@@ -155,7 +159,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis
                                                 object_margin,
                                                 same_object_distance, verify_distance, max_scan_failures,
                                                 max_place_spots, stuck_timeout, stuck_progress, max_plans,
-                                                escape_radius, cancel_timeout, max_duration, home)
+                                                replan_wait, escape_radius, cancel_timeout, max_duration, home)
 
 using TransferTickInput = IdentifyTickInput;
 
@@ -241,6 +245,7 @@ class TransferObjectsBehavior {
   double source_bearing_ = 0.0;  // the source dock bearing of the last pick
   Eigen::Vector3d undock_target_ = Eigen::Vector3d::Zero();
   int plans_ = 0;                // plans on this leg since it last made progress
+  double last_plan_time_ = -1e9;  // s, the last plan attempt on this leg
   double leg_best_ = 1e9;         // m, the least path remaining on this leg
   std::optional<Eigen::Vector2d> goal_;
   Eigen::Vector3d staging_ = Eigen::Vector3d::Zero();

@@ -162,7 +162,11 @@ TEST(TransferObjectsBehaviorTest, StagingPosesOfAMappedTableLieOutsideTheLethalB
   }
 }
 
-LegResult RunLeg(const TransferObjectsOptions& options, const Eigen::Vector3d& start, double limit) {
+// `phantom_from`..`phantom_to` (s): the scans inserted show a wall across the room at x = 5
+// that is not there (as a scan taken with a wrong pose can), so the map blocks every path
+// to the source table until later scans clear it.
+LegResult RunLeg(const TransferObjectsOptions& options, const Eigen::Vector3d& start, double limit,
+                 double phantom_from = -1.0, double phantom_to = -1.0) {
   mapping::Mapper mapper;
   MapRoom(&mapper);
   testing::SyntheticWorld world(Room(start));
@@ -172,7 +176,14 @@ LegResult RunLeg(const TransferObjectsOptions& options, const Eigen::Vector3d& s
   uint64_t version = b.plan_version();
   for (int tick = 0; tick * 0.05 < limit && b.status().state == BehaviorState::kRunning; ++tick) {
     SensorFrame s = world.Sensors();
-    mapper.Insert(*s.scan, world.pose());
+    if (world.time() >= phantom_from && world.time() < phantom_to) {
+      testing::WorldLayout ghost = Room(world.pose());
+      testing::AddWall(&ghost, {5.0, 0.0}, {5.0, 4.0});
+      testing::SyntheticWorld seen(ghost);
+      mapper.Insert(*seen.Sensors().scan, world.pose());
+    } else {
+      mapper.Insert(*s.scan, world.pose());
+    }
     TransferTickInput input;
     input.time = world.time();
     input.pose = world.pose();
@@ -231,6 +242,22 @@ TEST(TransferObjectsBehaviorTest, ReplansWithoutProgressStillFailTheLeg) {
   EXPECT_FALSE(r.docking);
   EXPECT_EQ(r.status.state, BehaviorState::kFailed);
   EXPECT_NE(r.status.error.find("no path to the source table"), std::string::npos) << r.status.error;
+}
+
+TEST(TransferObjectsBehaviorTest, APathBlockedForAMomentDoesNotFailTheLeg) {
+  // Generated house 10 in mode NONE: on the way back to the source the leg failed "no path
+  // to the source table" 0.7 s after its path was found blocked; the replans (or failed
+  // plans) came one per tick and spent max_plans at once. Here the map shows a wall that is
+  // not there for 1 s of driving; scans clear it within a few seconds of standing still.
+  const LegResult r = RunLeg({}, {2.5, 0.8, 0.0}, 120.0, 2.0, 3.0);
+  EXPECT_TRUE(r.docking) << r.status.phase << ": " << r.status.error;
+  EXPECT_EQ(r.status.state, BehaviorState::kRunning) << r.status.error;
+  // A wall that stays fails the leg, after max_plans attempts replan_wait apart.
+  const TransferObjectsOptions o;
+  const LegResult stays = RunLeg(o, {2.5, 0.8, 0.0}, 120.0, 2.0, 1e9);
+  EXPECT_FALSE(stays.docking);
+  EXPECT_EQ(stays.status.state, BehaviorState::kFailed);
+  EXPECT_NE(stays.status.error.find("no path to the source table"), std::string::npos) << stays.status.error;
 }
 
 }  // namespace
