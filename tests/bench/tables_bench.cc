@@ -134,6 +134,7 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
     } else if (state != autonomy::BehaviorState::kRunning || world->time() - identify_start > identify_limit) {
       r.identified = state == autonomy::BehaviorState::kSucceeded;
       r.identify_time = world->time() - identify_start;
+      if (!r.identified) std::fprintf(stderr, "identify did not succeed: %s\n", a.status().error.c_str());
       break;
     }
     io.StepControlPeriod();
