@@ -1,9 +1,11 @@
 // Dashboard: what WebSocket viewers cost the server and what one viewer gets. The whole
-// server runs in-process at speed 0 (as fast as possible) exploring the default house;
-// phases with 0, 1, 10 and 50 viewers connected are interleaved over several rounds, in
-// a rotated order each round, so load drifting on a shared machine hits every count
-// alike. Each count's real-time factor is reported as the median of its ratio to the
-// 0-viewer phase of the same round.
+// server runs in-process at speed 0 (as fast as possible) on the default house; phases
+// with 0, 1, 10 and 50 viewers connected are interleaved over several rounds, in a
+// rotated order each round, so load drifting on a shared machine hits every count alike.
+// Every phase measures the same work: a Reset, the viewers connect, a new exploration
+// starts, and the wall time of the same window of its sim time is taken (the sim is
+// deterministic at speed 0). Each count's real-time factor is reported as the median of
+// its ratio to the 0-viewer phase of the same round.
 //
 // The viewers run in a process of their own (youbot_bench_viewers, dashboard_viewers.cc)
 // at nice 19, in a session (autogroup) of their own: they stand for browsers on other
@@ -218,31 +220,41 @@ bool RunDashboard(const BenchOptions& options) {
     auto st = app.hub().status.Get();
     return st ? st->sim_time() : 0.0;
   };
-  // Keeps an exploration running: a finished one is followed by a Reset and a new one.
-  auto ensure_exploring = [&]() -> bool {
-    if (app.missions().has_active()) return true;
-    if (sim_time() > 1.0) {
-      server::ResetSpec spec;
-      spec.cancel_mission = true;
-      if (!app.runner().Reset(std::move(spec), nullptr).ok()) return false;
-    }
+  // Every phase measures the same work: a Reset to the default house, then the same
+  // stretch of sim time of a new exploration from the start pose (the sim is deterministic
+  // at speed 0), so the only difference between phases is the viewers.
+  auto restart_exploration = [&]() -> bool {
+    server::ResetSpec spec;
+    spec.cancel_mission = true;
+    return app.runner().Reset(std::move(spec), nullptr).ok();
+  };
+  auto start_exploration = [&]() -> bool {
     v1::Mission m;
     return app.runner()
         .StartMission(v1::EXPLORE, "", [] { return std::make_unique<server::ExploreTask>(0.0); }, &m)
         .ok();
   };
+  // Blocks until the sim clock reaches `t` (or the deadline); false on the deadline.
+  auto wait_sim = [&](double t, Clock::time_point deadline) {
+    while (sim_time() < t) {
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return true;
+  };
 
   const std::vector<int> counts = {0, 1, 10, 50};
   const int rounds = options.quick ? 1 : 5;
-  const double phase_s = options.quick ? 2.0 : 3.0;
+  const double settle_sim_s = 2.0;                       // s of the exploration before the window
+  const double window_sim_s = options.quick ? 30.0 : 60.0;  // s of sim time measured per phase
   std::vector<std::vector<Phase>> results(counts.size());
   bool ok = true;
   for (int round = 0; round < rounds && ok; ++round) {
     for (size_t k = 0; k < counts.size() && ok; ++k) {
       const size_t ci = (k + static_cast<size_t>(round)) % counts.size();
       const int n = counts[ci];
-      if (!ensure_exploring()) {
-        std::fprintf(stderr, "dashboard bench: cannot start the exploration\n");
+      if (!restart_exploration()) {
+        std::fprintf(stderr, "dashboard bench: cannot reset the house\n");
         ok = false;
         break;
       }
@@ -256,16 +268,29 @@ bool RunDashboard(const BenchOptions& options) {
           break;
         }
       }
-      // Let the initial frames (scene, full map) pass, then measure.
+      // Let the initial frames (scene, full map) pass, start the exploration, and measure
+      // the same window of it in every phase.
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      if (!start_exploration()) {
+        std::fprintf(stderr, "dashboard bench: cannot start the exploration\n");
+        ok = false;
+        break;
+      }
+      const auto deadline = Clock::now() + std::chrono::seconds(120);
+      const double start = sim_time();
+      ok = wait_sim(start + settle_sim_s, deadline);
       if (viewers) viewers->Send("measure");
       const double s0 = sim_time();
       const double g0 = ThreadCpuSeconds(kGatewayThread);
       const double c0 = ProcessCpuSeconds();
       const auto w0 = Clock::now();
-      std::this_thread::sleep_for(std::chrono::duration<double>(phase_s));
+      ok = ok && wait_sim(s0 + window_sim_s, deadline);
       const double wall = std::chrono::duration<double>(Clock::now() - w0).count();
       const double sim_s = sim_time() - s0;
+      if (!ok) {
+        std::fprintf(stderr, "dashboard bench: the sim did not advance %.0f s within the deadline\n", window_sim_s);
+        break;
+      }
       const double c = ProcessCpuSeconds() - c0;
       const double g = ThreadCpuSeconds(kGatewayThread) - g0;
       Phase ph;
@@ -295,8 +320,8 @@ bool RunDashboard(const BenchOptions& options) {
       }
       results[ci].push_back(ph);
       viewers.reset();  // the process exits after its report; its sockets close
-      const auto deadline = Clock::now() + std::chrono::seconds(10);
-      while (app.hub().viewers.load() > 0 && Clock::now() < deadline)
+      const auto gone = Clock::now() + std::chrono::seconds(10);
+      while (app.hub().viewers.load() > 0 && Clock::now() < gone)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
@@ -317,9 +342,9 @@ bool RunDashboard(const BenchOptions& options) {
     return Median(v);
   };
   auto ratio = [&](size_t ci) { return ratio_of(ci, &Phase::rtf); };
-  BenchTable table("Dashboard (default house exploring at speed 0, viewers in a nice-19 process, " +
-                   std::to_string(rounds) + " interleaved rounds of " + std::to_string(static_cast<int>(phase_s)) +
-                   " s, medians)");
+  BenchTable table("Dashboard (default house at speed 0, viewers in a nice-19 process, " + std::to_string(rounds) +
+                   " interleaved rounds; each phase the same " + std::to_string(static_cast<int>(window_sim_s)) +
+                   " s of sim time of a new exploration; medians)");
   table.Add("real-time factor, 0 viewers", rtf0, "x");
   for (size_t ci = 1; ci < counts.size(); ++ci)
     table.Add("real-time factor, " + std::to_string(counts[ci]) + " viewers", med(ci, &Phase::rtf), "x",
