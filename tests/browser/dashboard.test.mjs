@@ -1,7 +1,8 @@
 // Browser test of the dashboard: the real youbot-server at --speed 1 on ephemeral ports,
 // the page in headless Debian chromium driven by playwright-core, checks through the
 // page's test hooks (window.youbot), its canvas pixels, and the gRPC API (Python CLI).
-// Writes 1280x800 screenshots of the map view and the 3D view mid-exploration.
+// Writes 1280x800 screenshots of the map view and the 3D view mid-exploration, and of the
+// 3D view mid-grasp (a full-chain transfer, paused in its first grasp).
 //
 //   YOUBOT_SERVER=build/server/app/youbot-server node --test tests/browser/
 //
@@ -416,5 +417,40 @@ test('writes a 1280x800 screenshot', async () => {
   const png = await page.screenshot({ path: file });
   assert.equal(png.readUInt32BE(16), 1280);
   assert.equal(png.readUInt32BE(20), 800);
+  assert.deepEqual(pageErrors, []);
+});
+
+// The 3D view mid-grasp: a full-chain transfer at speed 0 (explore, identify), real time
+// from the docking at the source table on, the sim paused 2 s into the first grasp; the
+// camera close behind the robot (follow mode keeps that offset).
+test('writes a 1280x800 screenshot of the 3D view mid-grasp', async () => {
+  await cli('speed', '0');
+  const started = await cli('transfer', '--full-chain', '--no-wait');
+  const terminal = ['SUCCEEDED', 'FAILED', 'CANCELED'];
+  const get = ['mission', 'get', started.id];
+  const near = await pollCli(get, (x) => ['docking', 'scanning', 'grasping'].includes(x.phase) || terminal.includes(x.state),
+    240000, 'the transfer to dock at the source table');
+  assert.ok(!terminal.includes(near.state), `transfer still running: ${JSON.stringify(near).slice(0, 300)}`);
+  await cli('speed', '1');
+  const m = await pollCli(get, (x) => x.phase === 'grasping' || terminal.includes(x.state), 60000,
+    'the transfer to start a grasp');
+  assert.equal(m.phase, 'grasping', `transfer reached a grasp: ${JSON.stringify(m).slice(0, 300)}`);
+  await new Promise((r) => setTimeout(r, 2000));
+  await cli('pause');
+  await page.click('[data-testid="tab-3d"]');
+  await page.evaluate(() => {
+    const v = window.youbot.view3d;
+    const t = v.controls.target;
+    v.camera.position.set(t.x - 1.4, t.y - 1.4, t.z + 1.1);
+    v.controls.update();
+    v.requestDraw();
+  });
+  await page.waitForTimeout(800);
+  const png = await page.screenshot({ path: path.join(artifacts, 'view3d-grasp.png') });
+  assert.equal(png.readUInt32BE(16), 1280);
+  assert.equal(png.readUInt32BE(20), 800);
+  await cli('resume');
+  await cli('mission', 'cancel', started.id);
+  await page.click('[data-testid="tab-map"]');
   assert.deepEqual(pageErrors, []);
 });
