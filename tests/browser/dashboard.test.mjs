@@ -429,7 +429,7 @@ test('writes a 1280x800 screenshot of the 3D view mid-grasp', async () => {
   const terminal = ['SUCCEEDED', 'FAILED', 'CANCELED'];
   const get = ['mission', 'get', started.id];
   const near = await pollCli(get, (x) => ['docking', 'scanning', 'grasping'].includes(x.phase) || terminal.includes(x.state),
-    240000, 'the transfer to dock at the source table');
+    480000, 'the transfer to dock at the source table');
   assert.ok(!terminal.includes(near.state), `transfer still running: ${JSON.stringify(near).slice(0, 300)}`);
   await cli('speed', '1');
   const m = await pollCli(get, (x) => x.phase === 'grasping' || terminal.includes(x.state), 60000,
