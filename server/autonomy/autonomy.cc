@@ -158,7 +158,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());
   }
   if (s.identify && s.identify->status().state == BehaviorState::kRunning) {
-    command = s.identify->Tick(TickInput(sensors, estimate, s.previous, dt), s.mapper);
+    command = s.identify->Tick(TickInput(sensors, estimate, s.previous, dt), s.mapper, s.safety);
     s.status = s.identify->status();
     if (s.status.state == BehaviorState::kSucceeded) s.tables = s.identify->tables();
     command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());

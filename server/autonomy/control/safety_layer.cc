@@ -111,6 +111,19 @@ double SafetyLayer::DistanceToFootprint(const Eigen::Vector2d& p, double hx, dou
   return outside + inside;
 }
 
+Eigen::Vector2d SafetyLayer::AwayFromNearestPoint(const Eigen::Vector2d& fallback) const {
+  Eigen::Vector2d away = fallback;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector2d& p : PointsInBase()) {
+    const double d = DistanceToFootprint(p, options_.half_length, options_.half_width);
+    if (d >= 0.0 && d < nearest) {
+      nearest = d;
+      away = -p;
+    }
+  }
+  return away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d(-1.0, 0.0);
+}
+
 BaseVelocity SafetyLayer::Limit(const BaseVelocity& command, const Eigen::Vector3d& pose) {
   pose_ = pose;
   report_ = SafetyReport{};

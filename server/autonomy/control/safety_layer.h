@@ -85,6 +85,10 @@ class SafetyLayer {
   std::vector<Eigen::Vector2d> PointsInBase(const Eigen::Vector3d& pose) const;
   // The same at the last pose.
   std::vector<Eigen::Vector2d> PointsInBase() const { return PointsInBase(pose_); }
+  // The unit direction (base frame) straight away from the remembered point nearest the
+  // footprint at the last pose, or `fallback` normalised when no point is remembered
+  // (-x when `fallback` is zero): where a stuck base backs off to.
+  Eigen::Vector2d AwayFromNearestPoint(const Eigen::Vector2d& fallback) const;
 
  private:
   struct StoredPoint {

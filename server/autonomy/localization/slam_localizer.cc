@@ -16,11 +16,13 @@ Eigen::Vector3d ToVector(const slam::Rigid2d& r) { return r.ToVector(); }
 }  // namespace
 
 nlohmann::json RobotSlamDefaults() {
-  // 5 m Hokuyo at 20 Hz on a slow base: a node every 0.2 m or 3 deg; the correlative
-  // window covers what odometry can miss in one tick; the refinement's rotation prior
-  // is soft (5 instead of 40: the correlative step is 0.57 deg at 5 m, and a stiff prior
-  // kept that quantisation, 1.2 deg final heading error on the test house instead of
-  // 0.2 deg); submaps of 60 nodes; two
+  // 5 m Hokuyo at 20 Hz on a slow base: a node every 0.2 m or 3 deg; no online
+  // correlative search: the refinement starts from, and is pulled towards, the odometry
+  // prediction with weights 100 / 20 (1/m, 1/rad), because the robot's wheel odometry
+  // (0.03-0.06 % per metre, localization/README.md) drifts less between scans than local
+  // matching does (measured on the real sim, NONE, default house and seeds 1-5: aligned
+  // ATE 2.6 cm mean against 4.2 cm with the correlative search and a soft prior of
+  // 10 / 5; slam/README.md); submaps of 60 nodes; two
   // loop-closure searches per node (one loses closures: 2 cm ATE instead of 1 cm),
   // within +-0.2 rad (heading drifts far less between revisits; a third of the cost of
   // +-30 deg, the same closures); loop closures weighted 20 / 40 (1/m, 1/rad) instead of
@@ -29,8 +31,9 @@ nlohmann::json RobotSlamDefaults() {
   return nlohmann::json::parse(R"({
     "local": {
       "motion_filter": {"max_distance_meters": 0.2, "max_angle_radians": 0.05, "max_time_seconds": 5.0},
+      "use_online_correlative_scan_matching": false,
       "real_time_correlative_scan_matcher": {"linear_search_window": 0.1, "angular_search_window": 0.1},
-      "gauss_newton_scan_matcher": {"rotation_weight": 5.0},
+      "gauss_newton_scan_matcher": {"translation_weight": 100.0, "rotation_weight": 20.0},
       "submaps": {"num_range_data": 60}
     },
     "pose_graph": {"optimize_every_n_nodes": 60, "min_nodes_between_optimizations": 20,

@@ -265,17 +265,7 @@ bool ExploreBehavior::StartRecovery(const ExploreTickInput& input, const mapping
     }
   }
   // Back away from the nearest point, or against the last motion.
-  Eigen::Vector2d away(-input.previous.forward, -input.previous.lateral);
-  double nearest = std::numeric_limits<double>::infinity();
-  const auto& so = safety.options();
-  for (const auto& p : safety.PointsInBase()) {
-    const double d = control::SafetyLayer::DistanceToFootprint(p, so.half_length, so.half_width);
-    if (d >= 0.0 && d < nearest) {
-      nearest = d;
-      away = -p;
-    }
-  }
-  recovery_direction_ = away.norm() > 1e-6 ? Eigen::Vector2d(away.normalized()) : Eigen::Vector2d(-1.0, 0.0);
+  recovery_direction_ = safety.AwayFromNearestPoint({-input.previous.forward, -input.previous.lateral});
   recovery_until_ = input.time + options_.backoff_time;
   phase_ = Phase::kRecovering;
   ++recoveries_;

@@ -111,6 +111,7 @@ void IdentifyTablesBehavior::UpdateStatus() {
     case Phase::kDetecting: status_.phase = "detecting"; break;
     case Phase::kPlanning: status_.phase = "planning to " + which; break;
     case Phase::kApproaching: status_.phase = "approaching " + which; break;
+    case Phase::kBackingOff: status_.phase = "backing off from " + which; break;
     case Phase::kScanning: status_.phase = "scanning " + which; break;
     case Phase::kDone: break;
   }
@@ -247,7 +248,8 @@ void IdentifyTablesBehavior::Record(const perception::TableAnalysis& a) {
   tables_.push_back(std::move(r));
 }
 
-CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const mapping::Mapper& mapper) {
+CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const mapping::Mapper& mapper,
+                                          const control::SafetyLayer& safety) {
   CommandFrame command;
   if (status_.state != BehaviorState::kRunning) return command;
   if (!line_check_bound_) {
@@ -289,8 +291,12 @@ CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const 
       best_remaining_ = remaining;
       progress_time_ = input.time;
     } else if (input.time - progress_time_ > options_.stuck_timeout) {
-      phase_ = Phase::kPlanning;  // another angle
+      follower_.Clear();
+      backoff_direction_ = safety.AwayFromNearestPoint({-input.previous.forward, -input.previous.lateral});
+      backoff_until_ = input.time + options_.backoff_time;
+      phase_ = Phase::kBackingOff;
       command.base = {};
+      ++plan_version_;
     }
     if (follower_.state().goal_reached) {
       follower_.Clear();
@@ -301,6 +307,17 @@ CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const 
       phase_time_ = input.time;
       base_pan_ = PanTowards(input.pose, candidates_[current_].center);
       ++plan_version_;
+    }
+    UpdateStatus();
+    return command;
+  }
+  if (phase_ == Phase::kBackingOff) {
+    if (input.time < backoff_until_) {
+      const BaseVelocity backoff{backoff_direction_.x() * options_.backoff_speed,
+                                 backoff_direction_.y() * options_.backoff_speed, 0.0};
+      command.base = control::LimitVelocity(backoff, input.previous, input.dt, options_.follower.limits);
+    } else {
+      phase_ = Phase::kPlanning;  // another attempt, from where the base backed off to
     }
     UpdateStatus();
     return command;

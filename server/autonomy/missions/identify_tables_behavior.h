@@ -10,6 +10,10 @@
 //               to the table crosses no occupied cell; the first one the global planner
 //               reaches is taken (another angle when the path fails or the base gets stuck);
 //   approaching follow the path (holonomic path follower) facing the table;
+//   backing off no progress along the path for stuck_timeout (e.g. a turn the safety
+//               layer stops beside a wall while the way lies in the lidar's blind sector):
+//               back off for backoff_time straight away from the nearest remembered
+//               point, then plan again (the same candidate, another attempt);
 //   scanning    stop, point the casing at the table (pan from the casing axis) and take the
 //               scans: one at the whole-table view angle, then detail scans at the narrow
 //               angle across the table, each once the casing has settled at its pan;
@@ -36,6 +40,7 @@
 
 #include "server/autonomy/autonomy.h"
 #include "server/autonomy/control/holonomic_path_follower.h"
+#include "server/autonomy/control/safety_layer.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/perception/depth_cloud.h"
 #include "server/autonomy/perception/perception_json.h"
@@ -65,6 +70,8 @@ struct IdentifyTablesOptions {
   double settle_speed = 0.03;     // m/s, the base counts as stopped below this
   double stuck_timeout = 6.0;     // s without stuck_progress
   double stuck_progress = 0.15;   // m
+  double backoff_speed = 0.15;    // m/s
+  double backoff_time = 1.0;      // s
   int max_attempts = 4;           // plans per candidate before it is skipped
   int views_with_objects = 1;     // viewpoints of a table with objects (stitched together)
   double second_view_offset = 2.0944;  // rad (120 deg) around the table from the first view
@@ -74,7 +81,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(IdentifyTablesOptions, detector,
                                                 follower, expected_tables, max_candidates, standoff, bearings,
                                                 casing_x, wide_view, detail_view, detail_pans, pan_tolerance,
                                                 pan_timeout, depth_timeout, settle_speed, stuck_timeout,
-                                                stuck_progress, max_attempts, views_with_objects,
+                                                stuck_progress, backoff_speed, backoff_time, max_attempts, views_with_objects,
                                                 second_view_offset, escape_radius)
 
 struct IdentifyTickInput {
@@ -94,8 +101,10 @@ class IdentifyTablesBehavior {
  public:
   IdentifyTablesBehavior(const IdentifyTablesOptions& options, double start_time);
 
-  // The commands for this tick (base before the safety layer, casing pan, depth requests).
-  CommandFrame Tick(const IdentifyTickInput& input, const mapping::Mapper& mapper);
+  // The commands for this tick (base before `safety` limits it, casing pan, depth
+  // requests); `safety` is the layer that limits the base (read only, for backing off).
+  CommandFrame Tick(const IdentifyTickInput& input, const mapping::Mapper& mapper,
+                    const control::SafetyLayer& safety);
 
   const BehaviorStatus& status() const { return status_; }
   void Cancel();
@@ -108,7 +117,7 @@ class IdentifyTablesBehavior {
   const std::vector<perception::TableCandidate>& candidates() const { return candidates_; }
 
  private:
-  enum class Phase { kDetecting, kPlanning, kApproaching, kScanning, kDone };
+  enum class Phase { kDetecting, kPlanning, kApproaching, kBackingOff, kScanning, kDone };
 
   void Detect(const mapping::Mapper& mapper);
   bool PlanView(const IdentifyTickInput& input, const mapping::Mapper& mapper);
@@ -137,6 +146,8 @@ class IdentifyTablesBehavior {
   std::optional<Eigen::Vector2d> goal_;
   double progress_time_ = 0.0;
   double best_remaining_ = 1e9;
+  Eigen::Vector2d backoff_direction_ = Eigen::Vector2d(-1.0, 0.0);  // base frame
+  double backoff_until_ = 0.0;
   // Scanning state.
   int scan_index_ = 0;
   bool scan_requested_ = false;

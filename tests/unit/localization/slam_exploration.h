@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 
 #include "server/autonomy/autonomy.h"
 #include "server/autonomy/localization/mecanum_odometry.h"
@@ -76,11 +77,23 @@ struct SlamExplorationResult {
   double max_pose_step = 0.0;                    // largest tick-to-tick change of the estimate beyond the truth's, m
 };
 
+// SlippingEncoders are far worse than the robot's (per-wheel scale errors up to 1.2 % and
+// 1 % noise per tick, against 0.03-0.06 % per metre), so local matching here keeps the
+// online correlative search and a soft prior towards the prediction (10 / 5), where the
+// robot's defaults trust its odometry (100 / 20, no search). `options_json` goes over this.
+inline nlohmann::json SlippingEncoderSlamOptions() {
+  return nlohmann::json::parse(R"({"slam": {"slam": {"local": {
+      "use_online_correlative_scan_matching": true,
+      "gauss_newton_scan_matcher": {"translation_weight": 10.0, "rotation_weight": 5.0}}}}})");
+}
+
 inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, LocalizationMode mode,
                                                 const std::string& options_json = "", double time_limit = 400.0,
                                                 double slip = 1.0, uint32_t encoder_seed = 3) {
   SyntheticWorld world(layout);
-  Autonomy autonomy(mode, options_json);
+  nlohmann::json options = SlippingEncoderSlamOptions();
+  if (!options_json.empty()) options.merge_patch(nlohmann::json::parse(options_json));
+  Autonomy autonomy(mode, options.dump());
   SlippingEncoders encoders(slip, encoder_seed);
   localization::MecanumOdometry dead_reckoning;
   const auto truth_cells = ReachableFree(world);
