@@ -35,6 +35,11 @@ struct Autonomy::Impl {
   std::unique_ptr<missions::ExploreBehavior> explore;
   std::unique_ptr<missions::IdentifyTablesBehavior> identify;
   missions::IdentifyTablesOptions identify_options;
+  // The tables of the last identification as measured (from the poses of their scans),
+  // the SLAM node each was measured beside, and `tables`: them moved with their nodes.
+  std::vector<TableReport> measured_tables;
+  std::vector<std::optional<localization::NodeAnchor>> table_anchors;
+  std::vector<std::optional<localization::NodeAnchor>> identify_anchors;  // of the running one
   std::vector<TableReport> tables;
   std::unique_ptr<missions::TransferObjectsBehavior> transfer;
   std::vector<ObjectTransferReport> transfers;
@@ -50,6 +55,8 @@ struct Autonomy::Impl {
   uint64_t plan_epoch = 0;
   uint64_t seen_plan_version = 0;
   std::vector<double> no_times;
+
+  void FollowTableAnchors();
 };
 
 namespace {
@@ -99,7 +106,24 @@ missions::IdentifyTickInput TickInput(const SensorFrame& sensors, const PoseEsti
   return input;
 }
 
+// `table` moved by the rigid map-frame motion `motion` (x, y, yaw).
+TableReport MovedTable(TableReport table, const Eigen::Vector3d& motion) {
+  table.center = localization::TransformPoint(motion, table.center);
+  for (ObservedObjectReport& o : table.objects) {
+    o.center.head<2>() = localization::TransformPoint(motion, o.center.head<2>());
+    o.yaw = localization::NormalizeAngle(o.yaw + motion.z());
+  }
+  return table;
+}
+
 }  // namespace
+
+void Autonomy::Impl::FollowTableAnchors() {
+  if (!slam) return;
+  for (size_t i = 0; i < measured_tables.size() && i < table_anchors.size() && i < tables.size(); ++i) {
+    if (table_anchors[i]) tables[i] = MovedTable(measured_tables[i], slam->MotionSince(*table_anchors[i]));
+  }
+}
 
 Autonomy::Autonomy(LocalizationMode mode) : impl_(std::make_unique<Impl>(mode, AutonomyOptions{})) {}
 Autonomy::Autonomy(LocalizationMode mode, const std::string& options_json)
@@ -118,6 +142,7 @@ void Autonomy::Observe(const SensorFrame& sensors) {
     if (s.slam->StepRerender(&s.mapper) && s.mapper.grid().version() <= before) {
       s.map_version_offset += before + 1 - s.mapper.grid().version();
     }
+    s.FollowTableAnchors();
   }
   const Eigen::Vector3d& pose = s.estimate().pose;
   s.mapper.ClearFootprint(pose);
@@ -160,7 +185,14 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
   if (s.identify && s.identify->status().state == BehaviorState::kRunning) {
     command = s.identify->Tick(TickInput(sensors, estimate, s.previous, dt), s.mapper, s.safety);
     s.status = s.identify->status();
-    if (s.status.state == BehaviorState::kSucceeded) s.tables = s.identify->tables();
+    while (s.identify_anchors.size() < s.identify->tables().size()) {
+      s.identify_anchors.push_back(s.slam ? s.slam->NewestNode() : std::nullopt);
+    }
+    if (s.status.state == BehaviorState::kSucceeded) {
+      s.measured_tables = s.tables = s.identify->tables();
+      s.table_anchors = s.identify_anchors;
+      s.FollowTableAnchors();
+    }
     command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());
     if (s.identify->plan_version() != s.seen_plan_version) {
       s.seen_plan_version = s.identify->plan_version();
@@ -258,6 +290,7 @@ void Autonomy::StartIdentifyTables() {
   if (s.transfer) s.transfer->Cancel();
   s.transfer.reset();
   s.identify = std::make_unique<missions::IdentifyTablesBehavior>(s.identify_options, s.time);
+  s.identify_anchors.clear();
   s.seen_plan_version = s.identify->plan_version();
   ++s.plan_epoch;
   s.status = s.identify->status();

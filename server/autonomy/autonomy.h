@@ -141,7 +141,9 @@ class Autonomy {
   // Starts identifying the tables on the current map (see
   // missions/identify_tables_behavior.h).
   void StartIdentifyTables();
-  // The tables of the last identification (empty before one finished).
+  // The tables of the last identification (empty before one finished). With SLAM each
+  // table (and the objects seen on it) hangs on the pose-graph node it was seen beside
+  // and moves with it when optimisations move the trajectory, as the map does.
   const std::vector<TableReport>& tables() const;
   // Starts moving every object of the source table onto the target table (see
   // missions/transfer_objects_behavior.h). Both ids must name tables(); the behaviour fails

@@ -14,6 +14,7 @@
 //
 // YOUBOT_TABLES_HOUSES (e.g. "default,4") and YOUBOT_TABLES_MODES ("gps,none") narrow the
 // run for diagnosis; the full suite is the default house and seeds 1..10 in both modes.
+// YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) replaces the autonomy's defaults.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -59,6 +60,10 @@ struct HouseRun {
   std::vector<TableScore> tables;
   double wall = 0.0;
   double position_error = 0.0;  // m, the pose estimate against the truth at the end, scoring frame
+  // The exploration's own trajectory score (issue 4's, NONE): aligned on its samples alone.
+  double explore_ate = 0.0;      // m, RMSE
+  double explore_max = 0.0;      // m
+  double explore_heading = 0.0;  // rad, at the end of the exploration
 };
 
 int KindIndex(autonomy::TableKind k) {
@@ -94,7 +99,8 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
   }
   const auto start = Clock::now();
   sim::SimRobotIO io(*world);
-  autonomy::Autonomy a(mode);
+  const char* options_json = std::getenv("YOUBOT_AUTONOMY_OPTIONS");
+  autonomy::Autonomy a(mode, options_json ? options_json : "");
   bool started = false, identifying = false;
   double identify_start = 0.0;
   std::vector<perception::TableCandidate> hough;
@@ -117,6 +123,18 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
       if (state == autonomy::BehaviorState::kSucceeded) {
         r.explored = true;
         r.explore_time = world->time();
+        estimated.push_back(a.pose().pose.head<2>());
+        truth.push_back(world->Truth().robot_pose.head<2>());
+        const Eigen::Vector3d fit = test::AlignRigid2D(estimated, truth);
+        double sum = 0.0;
+        for (size_t k = 0; k < estimated.size(); ++k) {
+          const double e = (ToWorld(fit, estimated[k]) - truth[k]).norm();
+          sum += e * e;
+          r.explore_max = std::max(r.explore_max, e);
+        }
+        r.explore_ate = std::sqrt(sum / static_cast<double>(estimated.size()));
+        r.explore_heading =
+            std::abs(std::remainder(a.pose().pose.z() + fit.z() - world->Truth().robot_pose.z(), 2 * M_PI));
         const autonomy::MapView map = a.map();
         perception::GridMap grid;
         grid.resolution = map.resolution;
@@ -146,6 +164,12 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
   const Eigen::Vector3d frame =
       mode == autonomy::LocalizationMode::kGpsAlways ? map_frame : test::AlignRigid2D(estimated, truth);
   r.position_error = (ToWorld(frame, a.pose().pose.head<2>()) - world->Truth().robot_pose.head<2>()).norm();
+  if (std::getenv("YOUBOT_TABLES_TRACE")) {
+    for (size_t k = 0; k < estimated.size(); k += 5) {
+      const Eigen::Vector2d e = ToWorld(frame, estimated[k]) - truth[k];
+      std::fprintf(stderr, "TRACE %zu s err %.3f (%.3f %.3f)\n", k, e.norm(), e.x(), e.y());
+    }
+  }
   for (const sim::Table& t : scenario.tables) {
     TableScore s;
     s.truth = KindIndex(t.kind);
@@ -245,7 +269,8 @@ bool RunTables(const BenchOptions& options) {
   bool ok = true;
   for (const Mode& mode : modes) {
     int confusion[3][4] = {};
-    std::vector<double> center, raw_center, radius, hough, per_table, pose_error, walls;
+    std::vector<double> center, raw_center, radius, hough, per_table, pose_error, walls, explore_ate, explore_max,
+        explore_heading;
     int found = 0, total = 0, right = 0, hough_found = 0, within = 0;
     for (const House& h : houses) {
       sim::Scenario scenario = h.scenario;
@@ -274,14 +299,20 @@ bool RunTables(const BenchOptions& options) {
       }
       if (r.identified && house_found > 0) per_table.push_back(r.identify_time / house_found);
       pose_error.push_back(r.position_error);
+      if (r.explored) {
+        explore_ate.push_back(r.explore_ate);
+        explore_max.push_back(r.explore_max);
+        explore_heading.push_back(r.explore_heading);
+      }
       walls.push_back(r.wall);
       std::fprintf(stderr,
                    "tables bench %s: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found, "
                    "%d right, centre error max %.1f mm, radius error max %.1f mm, final position error %.1f mm "
-                   "(%.0f s wall)\n",
+                   "(%.0f s wall); exploration: aligned ATE %.2f cm, max %.2f cm, final heading %.2f deg\n",
                    mode.name.c_str(), h.name.c_str(), r.explored, r.explore_time, r.identified, r.identify_time,
                    house_found, r.tables.size(), house_right, 1e3 * house_center, 1e3 * house_radius,
-                   1e3 * r.position_error, r.wall);
+                   1e3 * r.position_error, r.wall, 100 * r.explore_ate, 100 * r.explore_max,
+                   r.explore_heading * 180 / M_PI);
       ok = ok && r.explored;
     }
     const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
@@ -298,6 +329,12 @@ bool RunTables(const BenchOptions& options) {
     table.Add("identify mission time per table max", max_of(per_table), "s");
     table.Add("final position error p50", 1e3 * Quantile(pose_error, 0.5), "mm");
     table.Add("final position error max", 1e3 * max_of(pose_error), "mm");
+    if (mode.autonomy != autonomy::LocalizationMode::kGpsAlways) {
+      table.Add("exploration aligned ATE p50", 100 * Quantile(explore_ate, 0.5), "cm");
+      table.Add("exploration aligned ATE max", 100 * max_of(explore_ate), "cm");
+      table.Add("exploration max error, worst house", 100 * max_of(explore_max), "cm");
+      table.Add("exploration final heading error, worst house", max_of(explore_heading) * 180 / M_PI, "deg");
+    }
     table.Add("wall time per house p50", Quantile(walls, 0.5), "s");
     table.Print();
     std::printf("Classification confusion, %s (rows truth, columns predicted empty/easy/hard/not found)\n",

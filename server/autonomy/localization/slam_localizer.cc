@@ -150,6 +150,16 @@ bool SlamLocalizer::StepRerender(mapping::Mapper* mapper) {
   return true;
 }
 
+std::optional<NodeAnchor> SlamLocalizer::NewestNode() const {
+  const std::optional<slam::NodeAnchor> newest = slam_->NewestNode();
+  if (!newest) return std::nullopt;
+  return NodeAnchor{newest->node, ToVector(newest->pose)};
+}
+
+Eigen::Vector3d SlamLocalizer::MotionSince(const NodeAnchor& anchor) const {
+  return ToVector(slam_->MotionSince({anchor.node, ToRigid(anchor.pose)}));
+}
+
 std::vector<std::pair<double, Eigen::Vector3d>> SlamLocalizer::Trajectory() const {
   std::vector<std::pair<double, Eigen::Vector3d>> out;
   for (const auto& node : slam_->pose_graph().nodes()) out.emplace_back(node.time, ToVector(node.global_pose));

@@ -62,6 +62,12 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SlamLocalizerOptions, slam, smoo
 // The robot-side Slam2D options (5 m Hokuyo, 50 ms ticks), before JSON overrides.
 nlohmann::json RobotSlamDefaults();
 
+// A pose-graph node and where it stood (map frame) when an estimate was hung on it.
+struct NodeAnchor {
+  size_t node = 0;
+  Eigen::Vector3d pose = Eigen::Vector3d::Zero();  // x, y, yaw
+};
+
 struct SlamTickStats {
   bool scan = false;       // a scan went through local SLAM
   bool optimized = false;  // the pose graph was optimised this tick
@@ -89,6 +95,13 @@ class SlamLocalizer {
   // was replaced by a map drawn from the optimised poses.
   bool StepRerender(mapping::Mapper* mapper);
   int num_rerenders() const { return num_rerenders_; }
+
+  // The newest node as it stands now; none before the first. What is estimated from the
+  // current pose (a table seen with the depth sensor) hangs on it and moves with it.
+  std::optional<NodeAnchor> NewestNode() const;
+  // The rigid motion (map frame) the optimisations have applied to the anchor's node
+  // since: a point p estimated beside the anchor now lies at TransformPoint(motion, p).
+  Eigen::Vector3d MotionSince(const NodeAnchor& anchor) const;
 
   // Optimised node poses (map frame) with their times, for evaluation.
   std::vector<std::pair<double, Eigen::Vector3d>> Trajectory() const;

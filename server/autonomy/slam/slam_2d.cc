@@ -64,4 +64,14 @@ std::vector<TrajectoryPose> Slam2D::Trajectory() const {
   return out;
 }
 
+std::optional<NodeAnchor> Slam2D::NewestNode() const {
+  if (pose_graph_.nodes().empty()) return std::nullopt;
+  return NodeAnchor{pose_graph_.nodes().size() - 1, pose_graph_.nodes().back().global_pose};
+}
+
+Rigid2d Slam2D::MotionSince(const NodeAnchor& anchor) const {
+  if (anchor.node >= pose_graph_.nodes().size()) return Rigid2d::Identity();
+  return pose_graph_.nodes()[anchor.node].global_pose * anchor.pose.inverse();
+}
+
 }  // namespace youbot::autonomy::slam

@@ -56,6 +56,12 @@ struct SlamUpdate {
   double global_ms = 0.0; // wall time of the pose graph (searches, optimisation)
 };
 
+// A node and where it stood when an estimate was hung on it (Slam2D::MotionSince).
+struct NodeAnchor {
+  size_t node = 0;
+  Rigid2d pose;  // global, then
+};
+
 struct TrajectoryPose {
   double time = 0.0;
   Rigid2d pose;  // global
@@ -75,6 +81,11 @@ class Slam2D {
 
   // Optimised node poses, in order.
   std::vector<TrajectoryPose> Trajectory() const;
+  // The newest node as it stands now; none before the first.
+  std::optional<NodeAnchor> NewestNode() const;
+  // The motion the optimisations have applied to the anchor's node since: what was
+  // estimated at p beside it (a landmark seen from there) lies at MotionSince(anchor) * p.
+  Rigid2d MotionSince(const NodeAnchor& anchor) const;
   // The global map from the optimised nodes.
   OccupancyGrid2D RenderMap(const MapRenderOptions& options = {}) const {
     return RenderOccupancyGrid(pose_graph_.nodes(), options);

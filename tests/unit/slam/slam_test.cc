@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -50,7 +52,11 @@ struct SyntheticRun {
   int searches_at_end = 0;
 };
 
-SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed, int laps = 2) {
+// `after_scan(i, slam)` is called after the scan of route pose i, and once more with
+// i = the route's length after Finish.
+using ScanHook = std::function<void(size_t, const Slam2D&)>;
+
+SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed, int laps = 2, const ScanHook& after_scan = {}) {
   const SyntheticWorld world = SyntheticWorld::Default();
   const std::vector<Rigid2d> truth = Route(laps);
   std::mt19937 rng(seed);
@@ -75,6 +81,7 @@ SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed, int laps = 
     input.scan = world.Scan(truth[i], 684, 4.18879, 5.0, 0.01, &rng);
     input.odometry = odometry;
     const SlamUpdate update = slam.AddScan(input);
+    if (after_scan) after_scan(i, slam);
     run.max_tick_ms = std::max(run.max_tick_ms, update.local_ms + update.global_ms);
     const Rigid2d expected = start_inverse * truth[i];
     odom_sum += (odometry.translation() - expected.translation()).norm();
@@ -82,6 +89,7 @@ SyntheticRun RunSynthetic(const SlamOptions& options, unsigned seed, int laps = 
   run.pending_searches_at_end = slam.pose_graph().statistics().pending_searches;
   run.searches_at_end = slam.pose_graph().statistics().num_searches;
   slam.Finish();
+  if (after_scan) after_scan(truth.size(), slam);
   const auto& nodes = slam.pose_graph().nodes();
   // Node times are 0.05 * index; every lap has the same number of poses.
   std::vector<double> lap_sum(laps, 0.0);
@@ -180,6 +188,36 @@ TEST(Slam2D, SearchesBetweenNodesDrainTheBacklog) {
               longest.slam_mean_error, longest.slam_max_error, longest.loop_closures);
   EXPECT_GT(longest.loop_closures, 5);
   EXPECT_LT(longest.slam_mean_error, 0.2 * longest.odometry_mean_error);
+}
+
+// A landmark seen during the first lap (a point 1 m ahead of the base, as a table seen with
+// the depth sensor) from the pose whose online estimate is worst, hung on the newest node
+// then: the loop closures move that node, and MotionSince carries the landmark with it.
+TEST(Slam2D, AnEstimateHungOnANodeFollowsTheOptimisation) {
+  const std::vector<Rigid2d> truth = Route(2);
+  const Rigid2d start_inverse = truth.front().inverse();
+  const Eigen::Vector2d ahead(1.0, 0.0);
+  std::optional<NodeAnchor> anchor;
+  Eigen::Vector2d estimate = Eigen::Vector2d::Zero(), landmark = Eigen::Vector2d::Zero();
+  double error_then = 0.0, error_moved = 0.0;
+  RunSynthetic(SyntheticOptions(), 5, 2, [&](size_t i, const Slam2D& slam) {
+    if (i < truth.size() / 2) {
+      const Eigen::Vector2d seen = slam.global_pose() * ahead;
+      const Eigen::Vector2d there = start_inverse * truth[i] * ahead;  // SLAM frame
+      if ((seen - there).norm() > error_then) {
+        error_then = (seen - there).norm();
+        anchor = slam.NewestNode();
+        estimate = seen;
+        landmark = there;
+      }
+    } else if (i == truth.size() && anchor) {
+      error_moved = (slam.MotionSince(*anchor) * estimate - landmark).norm();
+    }
+  });
+  std::printf("landmark error: %.1f cm when seen, %.1f cm moved with its node after the second lap\n",
+              100 * error_then, 100 * error_moved);
+  ASSERT_TRUE(anchor.has_value());
+  EXPECT_LT(error_moved, 0.5 * error_then);
 }
 
 TEST(SlamOptions, JsonRoundTripOverridesAndErrors) {
