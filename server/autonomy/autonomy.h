@@ -97,9 +97,9 @@ struct ObjectTransferReport {
   std::string reason;    // why not, when !moved
   int attempts = 0;      // grasp attempts
   // Where the autonomy set it down, in the map frame (from its own pose estimate and scans;
-  // no ground truth): released = the arm let go of it over `spot` on the target table.
-  bool released = false;
-  Eigen::Vector3d spot = Eigen::Vector3d::Zero();  // m, the spot chosen and the table top's height
+  // no ground truth): m, the spot chosen and the table top's height. Set exactly when the
+  // arm let go of it over that spot on the target table.
+  std::optional<Eigen::Vector3d> spot;
   // The verifying scan's estimate of the object nearest the spot within half the spot
   // spacing (7 cm by default; moved needs it within verify_distance, 4 cm): centre, size,
   // shape, posture. Empty when that scan saw none there.

@@ -120,10 +120,10 @@ void ToProto(const std::vector<autonomy::ObjectTransferReport>& objects, v1::Tra
     p->set_moved(o.moved);
     p->set_reason(o.reason);
     p->set_attempts(static_cast<uint32_t>(std::max(0, o.attempts)));
-    if (o.released) {
-      p->mutable_placed_at()->set_x(o.spot.x());
-      p->mutable_placed_at()->set_y(o.spot.y());
-      p->mutable_placed_at()->set_z(o.spot.z());
+    if (o.spot) {
+      p->mutable_placed_at()->set_x(o.spot->x());
+      p->mutable_placed_at()->set_y(o.spot->y());
+      p->mutable_placed_at()->set_z(o.spot->z());
     }
     if (o.seen) ToProto(*o.seen, p->mutable_seen());
     (o.moved ? moved : failed) += 1;

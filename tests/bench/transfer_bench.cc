@@ -214,9 +214,9 @@ ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
                                     : a.map_in_world().value_or(scenario.robot_start);
   std::vector<bool> matched(truth.objects.size(), false);
   for (const autonomy::ObjectTransferReport& rep : a.transfers()) {
-    if (!rep.released) continue;
+    if (!rep.spot) continue;
     ++r.released;
-    const Eigen::Vector2d spot = ToWorld(frame, rep.spot.head<2>());
+    const Eigen::Vector2d spot = ToWorld(frame, rep.spot->head<2>());
     int best = -1;
     for (size_t i = 0; i < truth.objects.size(); ++i) {
       bool from_source = false;

@@ -623,8 +623,7 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   r.index = static_cast<int>(reports_.size()) + 1;
   r.moved = standing || (grasp_lying_ && there);
   r.attempts = attempts_;
-  r.released = true;
-  r.spot = {spot_.x(), spot_.y(), target_.height};
+  r.spot = Eigen::Vector3d(spot_.x(), spot_.y(), target_.height);
   if (nearest) r.seen = ToObservedObject(*nearest, options_.analysis.object.base_size);
   if (!r.moved) {
     r.reason = "released, but the scan does not show it standing at its spot";

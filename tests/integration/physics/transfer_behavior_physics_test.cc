@@ -155,8 +155,8 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
   for (const auto& r : out.reports) {
     out.spot_error.push_back(-1.0);
     out.seen_error.push_back(-1.0);
-    if (!r.released) continue;
-    const Eigen::Vector2d spot = to_world(r.spot.head<2>());
+    if (!r.spot) continue;
+    const Eigen::Vector2d spot = to_world(r.spot->head<2>());
     const sim::ObjectTruth* nearest = nullptr;
     for (const sim::ObjectTruth& t : truth.objects) {
       bool from_source = false;
@@ -180,9 +180,9 @@ void Print(const char* house, const Outcome& o) {
     const auto& r = o.reports[i];
     std::printf("  object %d: %s after %d attempt(s)%s%s\n", r.index, r.moved ? "moved" : "not moved", r.attempts,
                 r.reason.empty() ? "" : ": ", r.reason.c_str());
-    if (r.released) {
-      std::printf("    set down at (%.3f %.3f) in the map: %.1f mm from the truth; scan estimate %.1f mm off\n", r.spot.x(),
-                  r.spot.y(), 1e3 * o.spot_error[i], 1e3 * o.seen_error[i]);
+    if (r.spot) {
+      std::printf("    set down at (%.3f %.3f) in the map: %.1f mm from the truth; scan estimate %.1f mm off\n", r.spot->x(),
+                  r.spot->y(), 1e3 * o.spot_error[i], 1e3 * o.seen_error[i]);
     }
   }
   if (!o.error.empty()) std::printf("  error: %s\n", o.error.c_str());
@@ -207,7 +207,7 @@ TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfTheDefaultHouse) {
   for (size_t i = 0; i < o.reports.size(); ++i) {
     const auto& r = o.reports[i];
     if (!r.moved) continue;
-    EXPECT_TRUE(r.released) << "object " << r.index;
+    EXPECT_TRUE(r.spot.has_value()) << "object " << r.index;
     ASSERT_TRUE(r.seen.has_value()) << "object " << r.index;  // moved = the scan saw it at the spot
     EXPECT_GE(o.spot_error[i], 0.0) << "object " << r.index;
     EXPECT_LT(o.spot_error[i], 0.04) << "object " << r.index;
