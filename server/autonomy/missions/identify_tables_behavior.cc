@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "server/autonomy/missions/behavior_common.h"
 #include "server/autonomy/planning/grid_search.h"
 #include "server/autonomy/planning/path_checker.h"
 
@@ -80,23 +81,14 @@ IdentifyTablesBehavior::IdentifyTablesBehavior(const IdentifyTablesOptions& opti
 }
 
 void IdentifyTablesBehavior::Cancel() {
-  if (status_.state != BehaviorState::kRunning) return;
-  follower_.Clear();
-  goal_.reset();
-  phase_ = Phase::kDone;
-  status_.state = BehaviorState::kCanceled;
-  status_.phase = "canceled";
-  ++plan_version_;
+  if (status_.state == BehaviorState::kRunning) Finish(BehaviorState::kCanceled);
 }
 
 void IdentifyTablesBehavior::Finish(BehaviorState state, const std::string& error) {
   follower_.Clear();
   goal_.reset();
   phase_ = Phase::kDone;
-  status_.state = state;
-  status_.error = error;
-  status_.phase = state == BehaviorState::kSucceeded ? "done" : "failed";
-  if (state == BehaviorState::kSucceeded) status_.fraction = 1.0;
+  EndStatus(state, error, status_);
   ++plan_version_;
 }
 

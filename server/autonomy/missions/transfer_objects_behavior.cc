@@ -7,6 +7,7 @@
 #include <span>
 #include <utility>
 
+#include "server/autonomy/missions/behavior_common.h"
 #include "server/autonomy/planning/grid_search.h"
 #include "server/autonomy/planning/path_checker.h"
 
@@ -106,11 +107,8 @@ void TransferObjectsBehavior::Finish(BehaviorState state, const std::string& err
   follower_.Clear();
   goal_.reset();
   phase_ = Phase::kDone;
-  status_.state = state;
-  status_.error = error;
-  sub_phase_ = state == BehaviorState::kSucceeded ? "done" : state == BehaviorState::kCanceled ? "canceled" : "failed";
-  status_.phase = sub_phase_;
-  if (state == BehaviorState::kSucceeded) status_.fraction = 1.0;
+  EndStatus(state, error, status_);
+  sub_phase_ = status_.phase;
   ++plan_version_;
 }
 
