@@ -1,6 +1,7 @@
 #include "server/autonomy/manipulation/nudge_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -75,7 +76,6 @@ JointTrajectory TurnJ1(const JointVector& from, double angle, double speed, cons
   return t;
 }
 
-// Half the object's extent across a direction at angle `relative` to one of its faces.
 // The first of `aboves` the arm reaches (IK from `seed`) clear of `world`, and from there a
 // straight lowering onto `start` that `reject` (a reason, or nullptr) does not refuse; nullopt
 // with `reason` saying why the last one failed.
@@ -107,6 +107,51 @@ std::optional<std::pair<JointVector, MotionResult>> LowerOnto(
   return std::nullopt;
 }
 
+// Above the push start pose (its pitch and roll): straight up by approach_height, or (at the
+// edge of the reach, where the arm cannot rise there) approach_in towards the robot along
+// `azimuth` (base frame, from j1) and approach_rise up, the object sliding in between the pads.
+std::array<GripperPose, 2> ApproachPoses(const GripperPose& start, double azimuth, const NudgeOptions& options) {
+  const Eigen::Vector3d inward(-std::cos(azimuth), -std::sin(azimuth), 0.0);
+  return {GripperPose{start.position + Eigen::Vector3d(0, 0, options.approach_height), start.pitch, start.roll},
+          GripperPose{start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise),
+                      start.pitch, start.roll}};
+}
+
+// The sweep from q_start, j1 turned by `sweep` (of sign `sign`): within j1's limits by
+// `limit_margin`, and every pose, sweep_step apart, clear of the robot, the table and the
+// other objects in `world`, the palm and links clear of the pushed object where
+// `box_at(turned)` predicts it once j1 has turned by |turned|. The end pose, or nullopt with
+// `reason`.
+std::optional<JointVector> CheckSweep(const ArmMotionPlanner& planner, const ArmWorld& world,
+                                      const NudgeOptions& options, double limit_margin, const JointVector& q_start,
+                                      double sign, double sweep, const std::function<PushedBox(double)>& box_at,
+                                      std::string& reason) {
+  JointVector q_end = q_start;
+  q_end[0] += sweep;
+  if (!planner.kinematics().WithinLimits(q_end, limit_margin)) {
+    reason = "the sweep goes beyond j1's limit";
+    return std::nullopt;
+  }
+  std::string sweep_reason;
+  const int steps = std::max(1, static_cast<int>(std::ceil(std::fabs(sweep) / options.sweep_step)));
+  for (int i = 0; i <= steps && sweep_reason.empty(); ++i) {
+    JointVector q = q_start;
+    const double turned = std::fabs(sweep) * i / steps;
+    q[0] += sign * turned;
+    if (auto hit = planner.Collision(q, world)) sweep_reason = "the sweep hits the " + *hit;
+    const PushedBox at = box_at(turned);
+    if (sweep_reason.empty() && !ClearOfPushed(planner, q, at, options.link_radius, options.palm_clearance)) {
+      sweep_reason = "the palm or the arm would touch the object while pushing";
+    }
+  }
+  if (!sweep_reason.empty()) {
+    reason = sweep_reason;
+    return std::nullopt;
+  }
+  return q_end;
+}
+
+// Half the object's extent across a direction at angle `relative` to one of its faces.
 double HalfExtent(const ObjectEstimate& o, double relative, double half) {
   if (o.shape == ObjectShape::kCylinder) return half;
   return half * (std::fabs(std::cos(relative)) + std::fabs(std::sin(relative)));
@@ -275,7 +320,6 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
       }
     }
     const double sweep = sign * (*theta_end + lag + options.sweep_extra);
-    const double j1_margin = grasp.limit_margin;
     for (double pitch = options.min_pitch; pitch <= options.max_pitch + 1e-9; pitch += options.pitch_step) {
       const double drop = 0.0225 * std::fabs(std::cos(pitch)) + 0.011 * std::fabs(std::sin(pitch));
       const double z = table.height + options.tip_clearance + drop;
@@ -287,12 +331,7 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
           reason = std::string("push pose ") + ToString(qs.status);
           continue;
         }
-        // Lowered from straight above, or (at the edge of the reach, where the arm cannot rise
-        // there) brought in from the robot's side, the object sliding in between the pads.
-        const Eigen::Vector3d inward(-std::cos(azimuth), -std::sin(azimuth), 0.0);
-        const GripperPose aboves[2] = {
-            {start.position + Eigen::Vector3d(0, 0, options.approach_height), pitch, 0.0},
-            {start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise), pitch, 0.0}};
+        const auto aboves = ApproachPoses(start, azimuth, options);
         const PushedBox at_start = pushed_box(object);
         const auto approach = LowerOnto(
             k, planner, aboves, start, qs.best.q, GraspIk(grasp, false), world,
@@ -307,32 +346,12 @@ NudgePlan PlanNudge(const ObjectEstimate& object, std::span<const ObjectEstimate
         const JointVector q_above = approach->first;
         const MotionResult& lowering = approach->second;
         const JointVector q_start = lowering.trajectory.points.back();
-        JointVector q_end = q_start;
-        q_end[0] += sweep;
-        if (!k.WithinLimits(q_end, j1_margin)) {
-          reason = "the sweep goes beyond j1's limit";
-          continue;
-        }
-        // Every pose of the sweep: clear of the robot, the table and the other objects; the
-        // palm and links clear of the pushed object where it is predicted to be.
-        std::string sweep_reason;
-        const int steps = std::max(1, static_cast<int>(std::ceil(std::fabs(sweep) / options.sweep_step)));
-        for (int i = 0; i <= steps && sweep_reason.empty(); ++i) {
-          JointVector q = q_start;
-          const double turned = std::fabs(sweep) * i / steps;
-          q[0] += sign * turned;
-          if (auto hit = planner.Collision(q, world)) sweep_reason = "the sweep hits the " + *hit;
-          const PushedBox at = pushed_box(predicted(std::max(0.0, turned - lag), sign));
-          if (sweep_reason.empty() && !ClearOfPushed(planner, q, at, options.link_radius, options.palm_clearance)) {
-            sweep_reason = "the palm or the arm would touch the object while pushing";
-          }
-        }
-        if (!sweep_reason.empty()) {
-          reason = sweep_reason;
-          continue;
-        }
+        const auto q_end = CheckSweep(
+            planner, world, options, grasp.limit_margin, q_start, sign, sweep,
+            [&](double turned) { return pushed_box(predicted(std::max(0.0, turned - lag), sign)); }, reason);
+        if (!q_end) continue;
         if (FinishSweep(planner, world, options, table, sign, sweep, pitch, offset, z, expected, pushed_box(expected),
-                        q_above, lowering.trajectory, q_start, q_end, &plan, &reason)) {
+                        q_above, lowering.trajectory, q_start, *q_end, &plan, &reason)) {
           return plan;
         }
       }
@@ -548,41 +567,22 @@ NudgePlan PlanPush(const ObjectEstimate& object, std::span<const ObjectEstimate>
         ArmWorld with_pushed = world;
         const PushedBox at_start = pushed_box(object);
         with_pushed.boxes.push_back({"pushed object", at_start.center, at_start.half, at_start.yaw});
-        const Eigen::Vector3d inward(-std::cos(a0), -std::sin(a0), 0.0);
-        const GripperPose aboves[2] = {
-            {start.position + Eigen::Vector3d(0, 0, options.approach_height), pitch, kPi / 2},
-            {start.position + options.approach_in * inward + Eigen::Vector3d(0, 0, options.approach_rise), pitch,
-             kPi / 2}};
+        const auto aboves = ApproachPoses(start, a0, options);
         const auto approach = LowerOnto(
             k, planner, aboves, start, qs.best.q, GraspIk(grasp, false), with_pushed,
             [](const MotionResult&) -> const char* { return nullptr; }, reason);
         if (!approach) continue;
         const JointVector q_start = approach->second.trajectory.points.back();
-        JointVector q_end = q_start;
-        q_end[0] += sweep;
-        if (!k.WithinLimits(q_end, grasp.limit_margin)) {
-          reason = "the sweep goes beyond j1's limit";
-          continue;
-        }
-        std::string sweep_reason;
-        const int steps = std::max(1, static_cast<int>(std::ceil(std::fabs(sweep) / options.sweep_step)));
-        for (int i = 0; i <= steps && sweep_reason.empty(); ++i) {
-          JointVector q = q_start;
-          const double turned = std::fabs(sweep) * i / steps;
-          q[0] += sign * turned;
-          if (auto hit = planner.Collision(q, world)) sweep_reason = "the sweep hits the " + *hit;
-          const double moved = std::clamp(turned - (lead - lead_contact), 0.0, *theta_end);
-          const PushedBox at = pushed_box(TurnedAbout(object, j1_map, sign * moved));
-          if (sweep_reason.empty() && !ClearOfPushed(planner, q, at, options.link_radius, options.palm_clearance)) {
-            sweep_reason = "the palm or the arm would touch the object while pushing";
-          }
-        }
-        if (!sweep_reason.empty()) {
-          reason = sweep_reason;
-          continue;
-        }
+        const auto q_end = CheckSweep(
+            planner, world, options, grasp.limit_margin, q_start, sign, sweep,
+            [&](double turned) {
+              const double moved = std::clamp(turned - (lead - lead_contact), 0.0, *theta_end);
+              return pushed_box(TurnedAbout(object, j1_map, sign * moved));
+            },
+            reason);
+        if (!q_end) continue;
         if (FinishSweep(planner, world, options, table, sign, sweep, pitch, offset, z, expected, pushed_box(expected),
-                        approach->first, approach->second.trajectory, q_start, q_end, &plan, &reason)) {
+                        approach->first, approach->second.trajectory, q_start, *q_end, &plan, &reason)) {
           return plan;
         }
       }
