@@ -5,12 +5,20 @@
 #include <string>
 
 #include "server/autonomy/autonomy.h"
+#include "server/autonomy/control/holonomic_path_follower.h"
+#include "server/autonomy/mapping/costmap.h"
 
 namespace youbot::autonomy::missions {
 
 // Ends `status` in `state` with `error`: the phase becomes "done", "canceled" or "failed",
 // and the fraction 1 on success.
 void EndStatus(BehaviorState state, const std::string& error, BehaviorStatus& status);
+
+// The follower's line check on `costmap` (kept by pointer; it must outlive the check): every
+// cell of the line below the inscribed cost, inscribed cells within escape_radius (m) of the
+// line's start passing too.
+control::HolonomicPathFollower::LineCheck CostmapLineCheck(const mapping::InflationCostmap& costmap,
+                                                           double escape_radius);
 
 }  // namespace youbot::autonomy::missions
 

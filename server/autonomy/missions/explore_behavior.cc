@@ -7,7 +7,6 @@
 #include <numbers>
 
 #include "server/autonomy/missions/behavior_common.h"
-#include "server/autonomy/planning/grid_search.h"
 #include "server/autonomy/planning/path_checker.h"
 
 namespace youbot::autonomy::missions {
@@ -74,13 +73,7 @@ ExploreBehavior::ExploreBehavior(const ExploreBehaviorOptions& options, const Ex
 void ExploreBehavior::BindLineCheck(const mapping::Mapper& mapper) {
   if (line_check_bound_) return;
   line_check_bound_ = true;
-  const mapping::InflationCostmap* costmap = &mapper.costmap();
-  const double escape = options_.escape_radius;
-  follower_.set_line_check([costmap, escape](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const auto& g = costmap->geometry();
-    return planning::LineOfSight(*costmap, g.CellAt(a), g.CellAt(b), mapping::InflationCostmap::kInscribed - 1,
-                                 g.CellAt(a), static_cast<int>(std::ceil(escape / g.resolution)));
-  });
+  follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
 }
 
 void ExploreBehavior::Cancel() {

@@ -8,7 +8,6 @@
 #include <utility>
 
 #include "server/autonomy/missions/behavior_common.h"
-#include "server/autonomy/planning/grid_search.h"
 #include "server/autonomy/planning/path_checker.h"
 
 namespace youbot::autonomy::missions {
@@ -737,13 +736,7 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
   const SensorFrame& sensors = *input.sensors;
   if (!line_check_bound_) {
     line_check_bound_ = true;
-    const mapping::InflationCostmap* costmap = &mapper.costmap();
-    const double escape = options_.escape_radius;
-    follower_.set_line_check([costmap, escape](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      const auto& g = costmap->geometry();
-      return planning::LineOfSight(*costmap, g.CellAt(a), g.CellAt(b), mapping::InflationCostmap::kInscribed - 1,
-                                   g.CellAt(a), static_cast<int>(std::ceil(escape / g.resolution)));
-    });
+    follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
   }
   if (canceling_) {
     if (cancel_time_ < 0) {
