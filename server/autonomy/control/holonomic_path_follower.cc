@@ -5,16 +5,9 @@
 #include <limits>
 #include <numbers>
 
+#include "server/autonomy/control/angle.h"
+
 namespace youbot::autonomy::control {
-namespace {
-
-double WrapAngle(double a) {
-  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
-  if (a < 0) a += 2.0 * std::numbers::pi;
-  return a - std::numbers::pi;
-}
-
-}  // namespace
 
 HolonomicPathFollower::HolonomicPathFollower(const PathFollowerOptions& options) : options_(options) {}
 

@@ -4,18 +4,10 @@
 #include <cmath>
 #include <iterator>
 #include <limits>
-#include <numbers>
+
+#include "server/autonomy/control/angle.h"
 
 namespace youbot::autonomy::control {
-namespace {
-
-double WrapAngle(double a) {
-  a = std::fmod(a + std::numbers::pi, 2.0 * std::numbers::pi);
-  if (a < 0) a += 2.0 * std::numbers::pi;
-  return a - std::numbers::pi;
-}
-
-}  // namespace
 
 SafetyLayer::SafetyLayer(const SafetyOptions& options) : options_(options) {}
 
