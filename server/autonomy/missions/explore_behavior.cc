@@ -6,7 +6,7 @@
 #include <limits>
 #include <numbers>
 
-#include "server/autonomy/planning/grid_search.h"
+#include "server/autonomy/missions/behavior_common.h"
 #include "server/autonomy/planning/path_checker.h"
 
 namespace youbot::autonomy::missions {
@@ -73,33 +73,18 @@ ExploreBehavior::ExploreBehavior(const ExploreBehaviorOptions& options, const Ex
 void ExploreBehavior::BindLineCheck(const mapping::Mapper& mapper) {
   if (line_check_bound_) return;
   line_check_bound_ = true;
-  const mapping::InflationCostmap* costmap = &mapper.costmap();
-  const double escape = options_.escape_radius;
-  follower_.set_line_check([costmap, escape](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    const auto& g = costmap->geometry();
-    return planning::LineOfSight(*costmap, g.CellAt(a), g.CellAt(b), mapping::InflationCostmap::kInscribed - 1,
-                                 g.CellAt(a), static_cast<int>(std::ceil(escape / g.resolution)));
-  });
+  follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
 }
 
 void ExploreBehavior::Cancel() {
-  if (status_.state != BehaviorState::kRunning) return;
-  follower_.Clear();
-  goal_.reset();
-  phase_ = Phase::kDone;
-  status_.state = BehaviorState::kCanceled;
-  status_.phase = "canceled";
-  ++plan_version_;
+  if (status_.state == BehaviorState::kRunning) Finish(BehaviorState::kCanceled);
 }
 
 void ExploreBehavior::Finish(BehaviorState state, const std::string& error) {
   follower_.Clear();
   goal_.reset();
   phase_ = Phase::kDone;
-  status_.state = state;
-  status_.error = error;
-  status_.phase = state == BehaviorState::kSucceeded ? "done" : "failed";
-  if (state == BehaviorState::kSucceeded) status_.fraction = 1.0;
+  EndStatus(state, error, status_);
   ++plan_version_;
 }
 

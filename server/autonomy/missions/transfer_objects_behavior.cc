@@ -7,7 +7,7 @@
 #include <span>
 #include <utility>
 
-#include "server/autonomy/planning/grid_search.h"
+#include "server/autonomy/missions/behavior_common.h"
 #include "server/autonomy/planning/path_checker.h"
 
 namespace youbot::autonomy::missions {
@@ -106,11 +106,8 @@ void TransferObjectsBehavior::Finish(BehaviorState state, const std::string& err
   follower_.Clear();
   goal_.reset();
   phase_ = Phase::kDone;
-  status_.state = state;
-  status_.error = error;
-  sub_phase_ = state == BehaviorState::kSucceeded ? "done" : state == BehaviorState::kCanceled ? "canceled" : "failed";
-  status_.phase = sub_phase_;
-  if (state == BehaviorState::kSucceeded) status_.fraction = 1.0;
+  EndStatus(state, error, status_);
+  sub_phase_ = status_.phase;
   ++plan_version_;
 }
 
@@ -623,8 +620,7 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   r.index = static_cast<int>(reports_.size()) + 1;
   r.moved = standing || (grasp_lying_ && there);
   r.attempts = attempts_;
-  r.released = true;
-  r.spot = {spot_.x(), spot_.y(), target_.height};
+  r.spot = Eigen::Vector3d(spot_.x(), spot_.y(), target_.height);
   if (nearest) r.seen = ToObservedObject(*nearest, options_.analysis.object.base_size);
   if (!r.moved) {
     r.reason = "released, but the scan does not show it standing at its spot";
@@ -740,13 +736,7 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
   const SensorFrame& sensors = *input.sensors;
   if (!line_check_bound_) {
     line_check_bound_ = true;
-    const mapping::InflationCostmap* costmap = &mapper.costmap();
-    const double escape = options_.escape_radius;
-    follower_.set_line_check([costmap, escape](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-      const auto& g = costmap->geometry();
-      return planning::LineOfSight(*costmap, g.CellAt(a), g.CellAt(b), mapping::InflationCostmap::kInscribed - 1,
-                                   g.CellAt(a), static_cast<int>(std::ceil(escape / g.resolution)));
-    });
+    follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
   }
   if (canceling_) {
     if (cancel_time_ < 0) {
