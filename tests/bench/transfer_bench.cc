@@ -16,8 +16,9 @@
 //     transform (Horn/Umeyama 2D, tests/unit/localization/rigid_alignment_2d.h) fit on the
 //     robot's trajectory (estimate beside truth once per second of sim time), as the
 //     tables bench does.
-// The default house, plus seeds 1-3 unless --quick. YOUBOT_TRANSFER_MODE = gps (default),
-// periodic or none picks the localization mode. While the server has no transfer
+// The default house, plus seeds 1-3 unless --quick; YOUBOT_TRANSFER_HOUSES (e.g.
+// "default,1,5") picks the houses instead. YOUBOT_TRANSFER_MODE = gps (default), periodic or
+// none picks the localization mode. While the server has no transfer
 // behaviour built in, the transfer stage fails at once and the rows say so.
 #include <chrono>
 #include <cmath>
@@ -257,9 +258,24 @@ bool RunTransfer(const BenchOptions& options) {
     std::fprintf(stderr, "transfer bench: %s\n", loaded.error.c_str());
     return false;
   }
-  houses.push_back({"default house", *loaded.scenario});
-  if (!options.quick)
-    for (uint32_t seed : kTransferSeeds) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+  if (const char* list = std::getenv("YOUBOT_TRANSFER_HOUSES")) {
+    std::string item;
+    for (const char* c = list;; ++c) {
+      if (*c == ',' || *c == '\0') {
+        if (item == "default") houses.push_back({"default house", *loaded.scenario});
+        else if (!item.empty())
+          houses.push_back({"seed " + item, sim::GenerateHouse(static_cast<uint32_t>(std::stoul(item)))});
+        item.clear();
+        if (*c == '\0') break;
+      } else {
+        item += *c;
+      }
+    }
+  } else {
+    houses.push_back({"default house", *loaded.scenario});
+    if (!options.quick)
+      for (uint32_t seed : kTransferSeeds) houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
+  }
 
   const Mode mode = ModeFromEnvironment();
   int released = 0, seen = 0;

@@ -393,9 +393,13 @@ void TransferObjectsBehavior::LeaveNudgeDock(const TransferTickInput& input) {
 }
 
 void TransferObjectsBehavior::Analyse(const TransferTickInput& input) {
-  const perception::MapCloud cloud = perception::StitchClouds(clouds_, options_.stitch);
+  scan_cloud_ = perception::StitchClouds(clouds_, options_.stitch);
   manipulation::TableEstimate& t = table(site_);
-  const perception::TableAnalysis a = perception::AnalyzeTable(cloud, t.center, options_.analysis);
+  // The table as the scan shows it, also when the estimate is farther off than the table-top
+  // fit's own search reaches (the SLAM map moved since the identification).
+  const TableRefit refit = RefitTable(scan_cloud_, t.center, options_.analysis, options_.table_check);
+  const perception::TableAnalysis& a = refit.analysis;
+  table_consistent_ = a.ok && refit.contradictions <= options_.table_check.max_contradictions;
   if (!a.ok) {
     if (++scan_failures_ >= options_.max_scan_failures) {
       Finish(BehaviorState::kFailed, std::string("the ") + SiteName(site_ == Site::kSource) +
@@ -571,9 +575,17 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
     there.push_back(e);
   }
   const manipulation::ArmWorld objects_world = WorldAt(input.pose, target_, there);
+  std::string unverified;  // why the last spot the scan did not confirm was refused
   for (int i = 0; i < options_.max_place_spots; ++i) {
     const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, options_.placement);
     if (!spot) break;
+    // Never open the gripper above anything but the table top this scan sees.
+    const SpotCheck check = CheckSpot(scan_cloud_, *spot, target_.height, table_consistent_, options_.table_check);
+    if (!check.ok) {
+      unverified = check.reason;
+      avoid.push_back(*spot);
+      continue;
+    }
     // A lying object cannot be stood up (manipulation README): set down as it was picked.
     manipulation::PlacePlan p =
         grasp_lying_ ? manipulation::PlanPlaceAsGrasped(grasp_, *spot, input.pose, target_, planner_, joints,
@@ -604,7 +616,9 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
       return;
     }
   }
-  Finish(BehaviorState::kFailed, "no free spot on the target table the arm can reach; the object stays stowed");
+  Finish(BehaviorState::kFailed, "no free spot on the target table the arm can reach" +
+                                     (unverified.empty() ? std::string() : " and the scan confirms (" + unverified + ")") +
+                                     "; the object stays stowed");
 }
 
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {

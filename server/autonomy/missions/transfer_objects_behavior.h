@@ -73,6 +73,7 @@
 #include "server/autonomy/manipulation/table_docking.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/identify_tables_behavior.h"
+#include "server/autonomy/missions/table_check.h"
 #include "server/autonomy/perception/depth_cloud.h"
 #include "server/autonomy/perception/perception_json.h"
 #include "server/autonomy/perception/table_classifier.h"
@@ -100,6 +101,9 @@ struct TransferObjectsOptions {
   manipulation::GraspOptions grasp;
   manipulation::StowOptions stow;
   manipulation::PlacementOptions placement = {0.08, 0.14};  // spots 14 cm apart: room for the open pads
+  // The table refit at every dock scan and the check that a placement spot is on the table
+  // top the scan sees (table_check.h).
+  TableCheckOptions table_check;
   manipulation::ArmSequenceOptions sequence;
   manipulation::NudgeOptions nudge;
   int max_nudges = 1;             // per object; 0 disables nudging
@@ -148,7 +152,7 @@ struct TransferObjectsOptions {
   manipulation::JointVector home = {0.0, 0.0, 0.0, 0.0, 0.0};  // empty arm while driving
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
-                                                docking_safety, dock_control, grasp, stow, placement, sequence, nudge, max_nudges,
+                                                docking_safety, dock_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
                                                 push, max_pushes,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
@@ -264,6 +268,8 @@ class TransferObjectsBehavior {
   bool scan_requested_ = false;
   double base_pan_ = 0.0;
   std::vector<perception::PosedCloud> clouds_;
+  perception::MapCloud scan_cloud_;  // the last stitched scan (the spot check's evidence)
+  bool table_consistent_ = false;    // that scan does not contradict the refitted circle
   int scan_failures_ = 0;
   // The object being moved.
   std::optional<Eigen::Vector3d> item_position_;  // last estimate (map frame)

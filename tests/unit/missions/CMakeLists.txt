@@ -3,7 +3,7 @@ include(GoogleTest)
 if(NOT TARGET youbot_autonomy_missions)
   return()
 endif()
-add_executable(youbot_transfer_behavior_tests transfer_objects_behavior_test.cc)
+add_executable(youbot_transfer_behavior_tests transfer_objects_behavior_test.cc table_check_test.cc)
 target_include_directories(youbot_transfer_behavior_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(youbot_transfer_behavior_tests PRIVATE youbot_autonomy_missions youbot_autonomy_localization
                       GTest::gtest_main)
