@@ -18,7 +18,8 @@
 //     tables bench does.
 // The default house, plus seeds 1-3 unless --quick; YOUBOT_TRANSFER_HOUSES (e.g.
 // "default,1,5") picks the houses instead. YOUBOT_TRANSFER_MODE = gps (default), periodic or
-// none picks the localization mode. While the server has no transfer
+// none picks the localization mode; YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the
+// autonomy, e.g. '{"transfer":{"table_check":{"max_contradictions":1000000}}}'. While the server has no transfer
 // behaviour built in, the transfer stage fails at once and the rows say so.
 #include <chrono>
 #include <cmath>
@@ -103,7 +104,8 @@ ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
 
   const auto start = Clock::now();
   sim::SimRobotIO io(*world);
-  autonomy::Autonomy a(mode.autonomy);
+  const char* options_json = std::getenv("YOUBOT_AUTONOMY_OPTIONS");
+  autonomy::Autonomy a(mode.autonomy, options_json ? options_json : "{}");
   std::vector<Eigen::Vector2d> estimated, true_path;  // the trajectory, once per second
   int64_t ticks = 0;
   enum class Stage { kExplore, kIdentify, kTransfer, kDone } stage = Stage::kExplore;
