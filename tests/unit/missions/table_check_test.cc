@@ -98,7 +98,9 @@ TEST(TableCheckTest, RefitFindsTheRealTableWhenTheEstimateIsOffByTwentyCentimetr
                               tc.max_contradictions;
       const SpotCheck c = CheckSpot(cloud, spot, before.table.top_height, consistent, tc);
       EXPECT_FALSE(consistent) << k.name;
-      if ((spot - real).norm() > 0.4) EXPECT_FALSE(c.ok) << k.name;
+      if ((spot - real).norm() > 0.4) {
+        EXPECT_FALSE(c.ok) << k.name;
+      }
     }
     // The base re-docks on the refitted circle and scans again (the realignment); the spot
     // chosen there is on the real table, 8 cm in from its rim, and the check passes.
