@@ -66,19 +66,15 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   }
 
   if (options_.loop_closure_enabled) {
-    // Pushed to the front one at a time from the last submap, the new node's own searches
-    // keep their submap order there.
-    const bool front = options_.new_node_searches_first;
     const int num_submaps = static_cast<int>(submaps_.size());
-    for (int k = 0; k < num_submaps; ++k) {
-      const int s = front ? num_submaps - 1 - k : k;
+    for (int s = 0; s < num_submaps; ++s) {
       if (submaps_[s].finished && (node_id < submaps_[s].first_node || node_id > submaps_[s].last_node)) {
-        Enqueue(node_id, s, front);
+        pending_.push_back({node_id, s});
       }
     }
     for (const int s : newly_finished) {
       for (int n = 0; n < node_id; ++n) {
-        if (n < submaps_[s].first_node || n > submaps_[s].last_node) Enqueue(n, s, false);
+        if (n < submaps_[s].first_node || n > submaps_[s].last_node) pending_.push_back({n, s});
       }
     }
   }
@@ -110,44 +106,6 @@ void PoseGraph2D::AddYawPrior(int node_id, double yaw, double sigma) {
   yaw_priors_.push_back({node_id, yaw, sigma});
 }
 
-namespace {
-
-bool LowerPriority(double a_distance, long a_order, double b_distance, long b_order) {
-  if (a_distance != b_distance) return a_distance < b_distance;
-  return a_order > b_order;  // the earlier queued first
-}
-
-}  // namespace
-
-void PoseGraph2D::Enqueue(int node_id, int submap_id, bool front) {
-  Search search{node_id, submap_id, 0.0, next_order_++};
-  if (options_.longest_loop_first) {
-    search.distance = DistanceSinceConstraint(node_id, submap_id);
-    pending_.push_back(search);
-    std::push_heap(pending_.begin(), pending_.end(), [](const Search& a, const Search& b) {
-      return LowerPriority(a.distance, a.order, b.distance, b.order);
-    });
-  } else if (front) {
-    pending_.push_front(search);
-  } else {
-    pending_.push_back(search);
-  }
-}
-
-PoseGraph2D::Search PoseGraph2D::PopSearch() {
-  if (options_.longest_loop_first) {
-    std::pop_heap(pending_.begin(), pending_.end(), [](const Search& a, const Search& b) {
-      return LowerPriority(a.distance, a.order, b.distance, b.order);
-    });
-    const Search search = pending_.back();
-    pending_.pop_back();
-    return search;
-  }
-  const Search search = pending_.front();
-  pending_.pop_front();
-  return search;
-}
-
 void PoseGraph2D::AddScanWithoutNode() {
   optimized_last_call_ = false;
   if (options_.loop_closure_enabled && options_.max_searches_per_scan > 0 && !pending_.empty()) {
@@ -158,7 +116,8 @@ void PoseGraph2D::AddScanWithoutNode() {
 void PoseGraph2D::RunSearches(int budget) {
   int runs = 0;
   while (!pending_.empty() && (budget <= 0 || runs < budget)) {
-    const Search search = PopSearch();
+    const Search search = pending_.front();
+    pending_.pop_front();
     const int before = constraint_builder_.num_searches();
     ComputeConstraint(search.node_id, search.submap_id);
     runs += constraint_builder_.num_searches() - before;

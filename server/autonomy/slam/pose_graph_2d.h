@@ -12,8 +12,9 @@
 //   - absolute priors: a position (e.g. a GPS fix) or a yaw (compass) on a node.
 // When a node arrives: it is linked to its submaps and its predecessor; searches are
 // queued for it against every finished submap, and, when a submap has just finished,
-// for every older node against that submap; at most max_searches_per_node queued
-// searches then run (and max_searches_per_scan on a scan that adds no node). Every optimize_every_n_nodes nodes (or after a loop closure, or
+// for every older node against that submap (first in, first out); at most
+// max_searches_per_node queued searches then run (and max_searches_per_scan on a scan
+// that adds no node). Every optimize_every_n_nodes nodes (or after a loop closure, or
 // a position prior) the whole graph is optimised (OptimizationProblem2D) and nodes
 // added later are placed with the resulting local-to-global transform.
 #ifndef YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
@@ -43,17 +44,10 @@ struct PoseGraphOptions {
   bool optimize_on_position_prior = true;
   // Queued loop-closure searches run per added node (0 = all, at once).
   int max_searches_per_node = 4;
-  // The new node's own searches (against the finished submaps) go to the front of the
-  // queue instead of behind the backlog (old nodes against a just-finished submap, a few
-  // hundred at a time), so a revisit closes while the robot is there.
-  bool new_node_searches_first = false;
   // Queued searches run on a scan that adds no node (Slam2D::AddScan; 0 = none). Nodes
   // come every 0.2 m or 3 deg, scans at 20 Hz: this spreads the backlog over the ticks
   // between nodes instead of letting it grow.
   int max_searches_per_scan = 0;
-  // Run the queued search whose node lies farthest along the path from the submap (or
-  // from the nearest closure an optimisation used) first: a long loop before a short one.
-  bool longest_loop_first = false;
   ConstraintBuilderOptions constraint_builder;
   LoopClosureGateOptions loop_closure_gate;
   OptimizationOptions optimization;
@@ -158,11 +152,7 @@ class PoseGraph2D {
   struct Search {
     int node_id;
     int submap_id;
-    double distance = 0.0;  // DistanceSinceConstraint when queued (longest_loop_first)
-    long order = 0;         // queue order, the tie-break
   };
-  void Enqueue(int node_id, int submap_id, bool front);
-  Search PopSearch();
 
   int SubmapIdFor(const std::shared_ptr<const Submap2D>& submap);
   // Runs queued searches until `budget` matcher runs were made (0 = all).
@@ -182,8 +172,7 @@ class PoseGraph2D {
   std::vector<int> anchored_nodes_;  // sorted: nodes of closures that an optimisation used
   std::vector<PositionPrior> position_priors_;
   std::vector<YawPrior> yaw_priors_;
-  std::deque<Search> pending_;  // FIFO; a max-heap on (distance, -order) with longest_loop_first
-  long next_order_ = 0;
+  std::deque<Search> pending_;  // FIFO
   int nodes_since_optimization_ = 0;
   int loop_closures_since_optimization_ = 0;
   bool optimized_last_call_ = false;

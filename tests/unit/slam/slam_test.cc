@@ -135,25 +135,10 @@ TEST(Slam2D, WithoutLoopClosureTheErrorGrowsLapByLap) {
   EXPECT_LT(with.lap_mean_error[kLaps - 1], 0.5 * without.lap_mean_error[kLaps - 1]);
 }
 
-// pose_graph.new_node_searches_first (off by default; measured worse on the synthetic
-// houses of tests/unit/localization, see the README) reorders the searches only: the
-// two-lap run still closes loops and stays far better than odometry with it on.
-TEST(Slam2D, NewNodeSearchesFirstStillClosesTheLoops) {
-  SlamOptions options = SyntheticOptions();
-  options.pose_graph.new_node_searches_first = true;
-  EXPECT_TRUE(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"new_node_searches_first": true}})"))
-                  .pose_graph.new_node_searches_first);
-  const SyntheticRun run = RunSynthetic(options, 1);
-  std::printf("synthetic, new node first: SLAM mean %.4f m (max %.4f), odometry mean %.4f m, %d loop closures\n",
-              run.slam_mean_error, run.slam_max_error, run.odometry_mean_error, run.loop_closures);
-  EXPECT_GT(run.loop_closures, 10);
-  EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
-}
-
 // pose_graph.max_searches_per_scan (off by default; measured no better in the real sim,
 // see the README) runs queued searches on the scans between nodes: the backlog left at
 // the end of one lap shrinks, more searches run while driving, and the run
-// stays far better than odometry. longest_loop_first only reorders the queue.
+// stays far better than odometry.
 TEST(Slam2D, SearchesBetweenNodesDrainTheBacklog) {
   const SyntheticRun base = RunSynthetic(SyntheticOptions(), 1, 1);
   SlamOptions options = SyntheticOptions();
@@ -171,15 +156,6 @@ TEST(Slam2D, SearchesBetweenNodesDrainTheBacklog) {
   EXPECT_GT(run.searches_at_end, base.searches_at_end);
   EXPECT_GT(run.loop_closures, 5);
   EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
-
-  options.pose_graph.longest_loop_first = true;
-  EXPECT_TRUE(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"longest_loop_first": true}})"))
-                  .pose_graph.longest_loop_first);
-  const SyntheticRun longest = RunSynthetic(options, 1, 1);
-  std::printf("synthetic, 2 per scan, longest loop first: SLAM mean %.4f m (max %.4f), %d loop closures\n",
-              longest.slam_mean_error, longest.slam_max_error, longest.loop_closures);
-  EXPECT_GT(longest.loop_closures, 5);
-  EXPECT_LT(longest.slam_mean_error, 0.2 * longest.odometry_mean_error);
 }
 
 TEST(SlamOptions, JsonRoundTripOverridesAndErrors) {
