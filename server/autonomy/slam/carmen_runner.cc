@@ -1,6 +1,8 @@
 #include "server/autonomy/slam/carmen_runner.h"
 
 #include <chrono>
+#include <cstdio>
+#include <ctime>
 
 namespace youbot::autonomy::slam {
 namespace {
@@ -11,16 +13,37 @@ double Ms(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// Thread CPU time, ms.
+double CpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
 }  // namespace
 
 SlamOptions DefaultCarmenSlamOptions() {
   SlamOptions options;
+  PoseGraphOptions& graph = options.pose_graph;
+  // Offline, no tick to keep short: every queued search runs when its node or submap
+  // arrives, so each closure is searched from an estimate the earlier ones corrected.
+  graph.max_searches_per_node = 0;
+  // Keep every submap's branch-and-bound grids: with all searches of a node at once
+  // (one per finished submap in range) a 12-submap cache missed on 13576 of 34394 intel
+  // searches, and building the grids took 484 of 828 s.
+  graph.constraint_builder.max_cached_submaps = 100000;
+  // A long loop ends metres off (aces: 2.2 m after about 1000 s of driving); the window
+  // must hold it, and the gate must count the drift along the loop, not to a recent tie.
+  graph.constraint_builder.fast_correlative_scan_matcher.linear_search_window = 5.0;
+  graph.constraint_builder.fast_correlative_scan_matcher.branch_and_bound_depth = 7;
+  graph.gate_distance_through_graph = true;
   return options;
 }
 
 CarmenRunResult RunSlamOnCarmenLog(const CarmenLog& log, const CarmenRunOptions& options) {
   CarmenRunResult result;
   const auto start = Clock::now();
+  const double cpu_start = CpuMs();
   Slam2D slam(options.slam);
   const double range_max =
       options.max_range > 0.0 ? std::min(options.max_range, options.sensor_range_max) : options.sensor_range_max;
@@ -37,17 +60,31 @@ CarmenRunResult RunSlamOnCarmenLog(const CarmenLog& log, const CarmenRunOptions&
     if (options.use_odometry) input.odometry = scan.odometry;
     const int optimizations_before = slam.pose_graph().statistics().num_optimizations;
     const auto scan_start = Clock::now();
+    const double scan_cpu_start = CpuMs();
     const SlamUpdate update = slam.AddScan(input);
     result.scan_ms.push_back(Ms(scan_start));
+    result.scan_cpu_ms.push_back(CpuMs() - scan_cpu_start);
+    result.local_ms += update.local_ms;
+    result.global_ms += update.global_ms;
     if (slam.pose_graph().statistics().num_optimizations != optimizations_before) {
       result.optimization_ms.push_back(slam.pose_graph().statistics().last_optimization.wall_ms);
     }
     if (update.inserted) last_node = update.node_id;
+    if (options.progress_every > 0 && (local_poses.size() + 1) % options.progress_every == 0) {
+      const PoseGraphStatistics& s = slam.pose_graph().statistics();
+      std::fprintf(stderr,
+                   "scan %zu: nodes %d, submaps %d, searches %d, pending %zu, closures %d, optimisations %d "
+                   "(%.1f s), CPU %.1f s, wall %.1f s\n",
+                   local_poses.size() + 1, s.num_nodes, s.num_submaps, s.num_searches, s.pending_searches,
+                   s.num_loop_closures, s.num_optimizations, s.total_optimization_ms * 1e-3,
+                   (CpuMs() - cpu_start) * 1e-3, Ms(start) * 1e-3);
+    }
     local_poses.push_back(update.local_pose);
     anchor_nodes.push_back(last_node);
     result.timestamps_us.push_back(scan.timestamp_us);
     result.odometry[scan.timestamp_us] = scan.odometry;
   }
+  result.statistics_before_final = slam.pose_graph().statistics();
   const auto final_start = Clock::now();
   slam.Finish();
   result.final_optimization_ms = Ms(final_start);
@@ -59,9 +96,18 @@ CarmenRunResult RunSlamOnCarmenLog(const CarmenLog& log, const CarmenRunOptions&
     result.slam[result.timestamps_us[i]] = pose;
   }
   result.statistics = slam.pose_graph().statistics();
+  const auto& submaps = slam.pose_graph().submaps();
+  for (const PoseGraphConstraint& c : slam.pose_graph().constraints()) {
+    if (c.tag != PoseGraphConstraint::Tag::kInterSubmap) continue;
+    const PoseGraphSubmap& submap = submaps[c.submap_id];
+    result.loop_closures.push_back({c.node_id, nodes[c.node_id].time, c.submap_id,
+                                    nodes[submap.first_node].time, nodes[submap.last_node].time, c.score,
+                                    c.relative_pose, submap.global_pose.inverse() * nodes[c.node_id].global_pose});
+  }
   result.nodes = slam.Trajectory();
   if (options.render_map) result.map = slam.RenderMap(options.map);
   result.total_seconds = Ms(start) * 1e-3;
+  result.total_cpu_seconds = (CpuMs() - cpu_start) * 1e-3;
   return result;
 }
 

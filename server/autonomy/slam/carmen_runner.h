@@ -16,7 +16,9 @@
 
 namespace youbot::autonomy::slam {
 
-// The tuned options for the 180-beam, 1-deg CARMEN logs.
+// The options for the 180-beam, 1-deg CARMEN logs, offline: SlamOptions' defaults with
+// the loop-closure search changed (carmen_runner.cc; the robot's own defaults are
+// RobotSlamDefaults in ../localization/slam_localizer.cc and are not these).
 SlamOptions DefaultCarmenSlamOptions();
 
 struct CarmenRunOptions {
@@ -27,8 +29,22 @@ struct CarmenRunOptions {
   double sensor_range_max = 49.0;
   size_t max_scans = 0;  // 0 = all
   bool use_odometry = true;
+  size_t progress_every = 0;  // scans; print a progress line to stderr this often (0 = never)
   bool render_map = false;  // also render the global map from the optimised nodes
   MapRenderOptions map;
+};
+
+// An accepted loop closure after the final optimisation: what it measured and what the
+// optimised poses give (their difference is the residual the robust loss saw).
+struct CarmenLoopClosure {
+  int node_id = 0;
+  double node_time = 0.0;  // s, log time
+  int submap_id = 0;
+  double submap_first_time = 0.0;  // s, the first and last node inserted into the submap
+  double submap_last_time = 0.0;
+  float score = 0.0f;
+  Rigid2d measured;   // node in the submap frame
+  Rigid2d optimized;  // the same from the optimised poses
 };
 
 struct CarmenRunResult {
@@ -36,11 +52,17 @@ struct CarmenRunResult {
   TimedTrajectory slam;                // optimised, per scan
   TimedTrajectory odometry;            // the log's odometry, per scan
   std::vector<double> scan_ms;         // wall time of each AddScan
+  std::vector<double> scan_cpu_ms;     // thread CPU time of each AddScan (the machine may be shared)
+  double total_cpu_seconds = 0.0;      // thread CPU time of the whole run
+  double local_ms = 0.0;               // summed over the scans: local SLAM
+  double global_ms = 0.0;              // summed over the scans: the pose graph (searches, optimisation)
+  PoseGraphStatistics statistics_before_final;  // before Finish (searches still queued)
   std::vector<double> optimization_ms; // wall time of each optimisation
   double total_seconds = 0.0;          // wall time of the whole run, final optimisation included
   double final_optimization_ms = 0.0;
   PoseGraphStatistics statistics;
   std::vector<TrajectoryPose> nodes;
+  std::vector<CarmenLoopClosure> loop_closures;
   OccupancyGrid2D map;  // when render_map
 };
 

@@ -1,6 +1,15 @@
 #include "server/autonomy/slam/constraint_builder_2d.h"
 
+#include <chrono>
+
 namespace youbot::autonomy::slam {
+namespace {
+
+double MillisecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
 
 ConstraintBuilder2D::ConstraintBuilder2D(const ConstraintBuilderOptions& options)
     : options_(options), refiner_(options.gauss_newton_scan_matcher) {}
@@ -16,8 +25,11 @@ const FastCorrelativeScanMatcher2D& ConstraintBuilder2D::MatcherFor(int submap_i
       return *cache_.front().second;
     }
   }
+  const auto start = std::chrono::steady_clock::now();
   cache_.emplace_front(submap_id, std::make_unique<FastCorrelativeScanMatcher2D>(
                                       submap.grid(), options_.fast_correlative_scan_matcher));
+  ++num_precomputations_;
+  precomputation_ms_ += MillisecondsSince(start);
   while (static_cast<int>(cache_.size()) > std::max(1, options_.max_cached_submaps)) cache_.pop_back();
   return *cache_.front().second;
 }
@@ -39,6 +51,12 @@ std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const 
   if (points.empty()) return std::nullopt;
   ++num_searches_;
   const FastCorrelativeScanMatcher2D& matcher = MatcherFor(submap_id, submap);
+  const auto start = std::chrono::steady_clock::now();
+  struct AddElapsed {
+    std::chrono::steady_clock::time_point start;
+    double* total;
+    ~AddElapsed() { *total += MillisecondsSince(start); }
+  } add_elapsed{start, &search_ms_};
   // The grid lives in local coordinates: the node's pose in the grid frame.
   const Rigid2d initial_in_grid = submap.local_pose() * initial_relative_pose;
   float score = 0.0f;

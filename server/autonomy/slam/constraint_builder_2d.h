@@ -84,6 +84,11 @@ class ConstraintBuilder2D {
                                         const Rigid2d& initial_relative_pose);
 
   int num_searches() const { return num_searches_; }
+  // Branch-and-bound precomputations (cache misses) and wall time, ms: building them, and
+  // the searches themselves (branch and bound, refinement, free-space check).
+  int num_precomputations() const { return num_precomputations_; }
+  double precomputation_ms() const { return precomputation_ms_; }
+  double search_ms() const { return search_ms_; }
   // Matches that scored above min_score but failed the free-space check.
   int num_rejected_free_space() const { return num_rejected_free_space_; }
 
@@ -100,6 +105,9 @@ class ConstraintBuilder2D {
   std::list<std::pair<int, std::unique_ptr<FastCorrelativeScanMatcher2D>>> cache_;  // most recent first
   int num_searches_ = 0;
   int num_rejected_free_space_ = 0;
+  int num_precomputations_ = 0;
+  double precomputation_ms_ = 0.0;
+  double search_ms_ = 0.0;
 };
 
 }  // namespace youbot::autonomy::slam

@@ -1,7 +1,12 @@
 #include "server/autonomy/slam/pose_graph_2d.h"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <iterator>
+#include <limits>
+#include <queue>
+#include <utility>
 
 namespace youbot::autonomy::slam {
 
@@ -123,6 +128,10 @@ void PoseGraph2D::RunSearches(int budget) {
     runs += constraint_builder_.num_searches() - before;
   }
   statistics_.num_searches = constraint_builder_.num_searches();
+  statistics_.num_rejected_free_space = constraint_builder_.num_rejected_free_space();
+  statistics_.num_precomputations = constraint_builder_.num_precomputations();
+  statistics_.precomputation_ms = constraint_builder_.precomputation_ms();
+  statistics_.search_ms = constraint_builder_.search_ms();
   statistics_.pending_searches = pending_.size();
 }
 
@@ -150,6 +159,7 @@ void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
 }
 
 double PoseGraph2D::DistanceSinceConstraint(int node_id, int submap_id) const {
+  if (options_.gate_distance_through_graph) return DistanceThroughGraph(node_id, submap_id);
   const PoseGraphSubmap& slot = submaps_[submap_id];
   const double at = nodes_[node_id].distance;
   double d = 0.0;
@@ -160,6 +170,60 @@ double PoseGraph2D::DistanceSinceConstraint(int node_id, int submap_id) const {
   if (it != anchored_nodes_.end()) d = std::min(d, nodes_[*it].distance - at);
   if (it != anchored_nodes_.begin()) d = std::min(d, at - nodes_[*std::prev(it)].distance);
   return std::max(0.0, d);
+}
+
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes,
+                                   const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id) {
+  const int num_nodes = static_cast<int>(node_distance.size());
+  const auto [target_first, target_last] = submap_nodes[submap_id];
+  // Dijkstra over the nodes; a closure (a, s) joins a to both ends of s at half s's path
+  // length each, so that it never shortens the path along s itself.
+  std::vector<std::vector<std::pair<int, double>>> jumps(num_nodes);
+  for (const auto& [a, s] : closures) {
+    const auto [first, last] = submap_nodes[s];
+    const double half = 0.5 * std::abs(node_distance[last] - node_distance[first]);
+    for (const int end : {first, last}) {
+      jumps[a].push_back({end, half});
+      jumps[end].push_back({a, half});
+    }
+  }
+  std::vector<double> best(num_nodes, std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  best[node_id] = 0.0;
+  queue.push({0.0, node_id});
+  auto relax = [&](int v, double d) {
+    if (d < best[v]) {
+      best[v] = d;
+      queue.push({d, v});
+    }
+  };
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > best[v]) continue;
+    if (v >= target_first && v <= target_last) return d;
+    if (v > 0) relax(v - 1, d + std::abs(node_distance[v] - node_distance[v - 1]));
+    if (v + 1 < num_nodes) relax(v + 1, d + std::abs(node_distance[v + 1] - node_distance[v]));
+    for (const auto& [w, length] : jumps[v]) relax(w, d + length);
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+double PoseGraph2D::DistanceThroughGraph(int node_id, int submap_id) const {
+  std::vector<double> node_distance;
+  node_distance.reserve(nodes_.size());
+  for (const PoseGraphNode& n : nodes_) node_distance.push_back(n.distance);
+  std::vector<std::pair<int, int>> submap_nodes;
+  submap_nodes.reserve(submaps_.size());
+  for (const PoseGraphSubmap& s : submaps_) submap_nodes.push_back({s.first_node, s.last_node});
+  std::vector<std::pair<int, int>> closures;
+  for (size_t i = 0; i < constraints_at_last_optimization_; ++i) {
+    const PoseGraphConstraint& c = constraints_[i];
+    if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) closures.push_back({c.node_id, c.submap_id});
+  }
+  return PathDistanceThroughClosures(node_distance, submap_nodes, closures, node_id, submap_id);
 }
 
 void PoseGraph2D::AddLoopClosure(const LoopClosureCandidate& candidate) {
@@ -237,6 +301,7 @@ void PoseGraph2D::RunOptimization() {
   for (const PoseGraphConstraint& c : constraints_) {
     if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) anchored_nodes_.push_back(c.node_id);
   }
+  constraints_at_last_optimization_ = constraints_.size();
   std::sort(anchored_nodes_.begin(), anchored_nodes_.end());
   anchored_nodes_.erase(std::unique(anchored_nodes_.begin(), anchored_nodes_.end()), anchored_nodes_.end());
 

@@ -23,6 +23,7 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "server/autonomy/slam/constraint_builder_2d.h"
@@ -48,6 +49,12 @@ struct PoseGraphOptions {
   // come every 0.2 m or 3 deg, scans at 20 Hz: this spreads the backlog over the ticks
   // between nodes instead of letting it grow.
   int max_searches_per_scan = 0;
+  // The gate's distance d (LoopClosureGate2D) as the shortest path through the graph
+  // (PathDistanceThroughClosures): along the trajectory, with each closure an
+  // optimisation used as a shortcut between its node and its submap. Off: the path to the
+  // submap's nodes or to the nearest such closure's node, whichever is shorter, which
+  // undercounts the drift of a long loop whose end is tied to a recent submap only.
+  bool gate_distance_through_graph = false;
   ConstraintBuilderOptions constraint_builder;
   LoopClosureGateOptions loop_closure_gate;
   OptimizationOptions optimization;
@@ -98,6 +105,10 @@ struct PoseGraphStatistics {
   int num_submaps = 0;
   int num_loop_closures = 0;
   int num_searches = 0;
+  int num_rejected_free_space = 0;  // matches above min_score that failed the free-space check
+  int num_precomputations = 0;   // branch-and-bound grid stacks built (cache misses)
+  double precomputation_ms = 0.0;
+  double search_ms = 0.0;        // in the matcher, precomputation excluded
   LoopClosureGateStatistics loop_closure_gate;
   int num_optimizations = 0;
   size_t pending_searches = 0;
@@ -105,6 +116,15 @@ struct PoseGraphStatistics {
   double total_optimization_ms = 0.0;
   double max_optimization_ms = 0.0;
 };
+
+// The drift distance of PoseGraphOptions::gate_distance_through_graph: the shortest
+// path (m along the trajectory) from node_id to any node of submap_id, where a closure
+// (node a, submap s) joins a to both ends of s at half the path length of s each.
+// node_distance[i] is node i's distance along the trajectory; submap_nodes[s] the first
+// and last node of s.
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes,
+                                   const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id);
 
 class PoseGraph2D {
  public:
@@ -170,6 +190,8 @@ class PoseGraph2D {
   std::vector<FixedRatioSampler> samplers_;  // per submap
   std::vector<PoseGraphConstraint> constraints_;
   std::vector<int> anchored_nodes_;  // sorted: nodes of closures that an optimisation used
+  size_t constraints_at_last_optimization_ = 0;
+  double DistanceThroughGraph(int node_id, int submap_id) const;
   std::vector<PositionPrior> position_priors_;
   std::vector<YawPrior> yaw_priors_;
   std::deque<Search> pending_;  // FIFO

@@ -103,6 +103,7 @@ template <typename V> void Fields(V& v, PoseGraphOptions& o) {
   v("optimize_on_position_prior", o.optimize_on_position_prior);
   v("max_searches_per_node", o.max_searches_per_node);
   v("max_searches_per_scan", o.max_searches_per_scan);
+  v("gate_distance_through_graph", o.gate_distance_through_graph);
   v("constraint_builder", o.constraint_builder);
   v("loop_closure_gate", o.loop_closure_gate);
   v("optimization", o.optimization);

@@ -1,8 +1,12 @@
 // LoopClosureGate2D: implausible corrections are rejected, large ones need a high score
 // or a second candidate that agrees, small ones pass.
+#include <utility>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "server/autonomy/slam/loop_closure_gate_2d.h"
+#include "server/autonomy/slam/pose_graph_2d.h"
 
 namespace youbot::autonomy::slam {
 namespace {
@@ -51,6 +55,35 @@ TEST(LoopClosureGate, DisabledAcceptsEverything) {
   options.enabled = false;
   LoopClosureGate2D gate(options);
   EXPECT_EQ(gate.Check(Candidate(1, 3.0, 0.5, 0.56f, 0.0)).size(), 1u);
+}
+
+// A long loop (aces: 2.2 m of drift after about 1000 s) whose end was tied just before
+// to a recent submap. The distance the pose graph used to give the gate, the path to the
+// nearest closure's node (5 m here), bounded the correction at 0.35 m and rejected the
+// true closure; through the graph the path back to the first submap is 945.5 m.
+TEST(LoopClosureGate, TheDriftOfALongLoopCountsThroughTheGraph) {
+  // Nodes 1 m apart; submaps of 20 nodes, a new one every 10 (two overlap), as local SLAM.
+  std::vector<double> distance(1000);
+  for (int i = 0; i < 1000; ++i) distance[i] = i;
+  std::vector<std::pair<int, int>> submaps;
+  for (int first = 0; first + 19 < 1000; first += 10) submaps.push_back({first, first + 19});
+  const int recent = 95;  // nodes 950..969
+  const int old = 1;      // nodes 10..29
+  std::vector<std::pair<int, int>> closures = {{990, recent}};
+  // Without closures: the path to the submap's nearest node.
+  EXPECT_DOUBLE_EQ(PathDistanceThroughClosures(distance, submaps, {}, 995, 0), 995.0 - 19.0);
+  // Tied to the recent submap: 5 m to node 990, 9.5 m (half of 950..969) to node 950, then
+  // along the trajectory to node 19.
+  const double d = PathDistanceThroughClosures(distance, submaps, closures, 995, 0);
+  EXPECT_DOUBLE_EQ(d, 5.0 + 9.5 + (950.0 - 19.0));
+  LoopClosureGate2D gate;
+  EXPECT_TRUE(gate.Check(Candidate(995, 2.2, 0.0, 0.6f, 995.0 - 990.0)).empty());  // the former d
+  EXPECT_EQ(gate.statistics().rejected_implausible, 1);
+  // 2.2 m < 0.5 * (0.25 + 0.02 * 945.5): accepted without confirmation.
+  EXPECT_EQ(gate.Check(Candidate(996, 2.2, 0.0, 0.6f, d)).size(), 1u);
+  // Once the end is tied to the old submap itself, the loop is short again.
+  closures.push_back({997, old});
+  EXPECT_DOUBLE_EQ(PathDistanceThroughClosures(distance, submaps, closures, 998, 0), 1.0 + 9.5);
 }
 
 }  // namespace

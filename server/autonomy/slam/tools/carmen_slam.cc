@@ -4,10 +4,13 @@
 //   carmen_slam --log intel.clf.bz2 --relations intel.relations [--max-range 5]
 //               [--scans N] [--options slam.json] [--no-odometry] [--no-loop-closure]
 //               [--trajectory out.txt] [--map out.pgm] [--json out.json | --json -]
+//               [--closures out.txt] [--progress N]
 //
 // Prints the relation errors of SLAM and of the log's odometry (dead reckoning), the
 // time per scan and the optimisation times.
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -33,7 +36,8 @@ void Usage() {
                "usage: carmen_slam --log FILE[.bz2] [--relations FILE] [--max-range M] [--scans N]\n"
                "                   [--sensor-range-max M] [--options FILE.json] [--no-odometry]\n"
                "                   [--no-loop-closure] [--trajectory FILE] [--map FILE.pgm]\n"
-               "                   [--json FILE|-] [--print-options]\n");
+               "                   [--json FILE|-] [--closures FILE] [--progress N]\n"
+               "                   [--print-options]\n");
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -72,7 +76,7 @@ bool WritePgm(const OccupancyGrid2D& map, const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string log_path, relations_path, options_path, trajectory_path, map_path, json_path;
+  std::string log_path, relations_path, options_path, trajectory_path, map_path, json_path, closures_path;
   CarmenRunOptions run;
   bool no_loop_closure = false;
   bool print_options = false;
@@ -95,6 +99,8 @@ int main(int argc, char** argv) {
     else if (arg == "--no-loop-closure") no_loop_closure = true;
     else if (arg == "--trajectory") trajectory_path = next();
     else if (arg == "--map") map_path = next();
+    else if (arg == "--closures") closures_path = next();
+    else if (arg == "--progress") run.progress_every = static_cast<size_t>(std::atol(next().c_str()));
     else if (arg == "--json") json_path = next();
     else if (arg == "--print-options") print_options = true;
     else {
@@ -146,8 +152,23 @@ int main(int argc, char** argv) {
   std::printf("time per scan: mean %.3f ms, p50 %.3f, p99 %.3f, max %.3f; total %.1f s\n", Mean(result.scan_ms),
               Percentile(result.scan_ms, 0.5), Percentile(result.scan_ms, 0.99), Percentile(result.scan_ms, 1.0),
               result.total_seconds);
+  std::printf("thread CPU per scan: mean %.3f ms, p50 %.3f, p99 %.3f, max %.3f; total %.1f s\n",
+              Mean(result.scan_cpu_ms), Percentile(result.scan_cpu_ms, 0.5), Percentile(result.scan_cpu_ms, 0.99),
+              Percentile(result.scan_cpu_ms, 1.0), result.total_cpu_seconds);
   std::printf("optimisation: mean %.2f ms, max %.2f ms; final (all searches + optimisation) %.1f ms\n",
               Mean(result.optimization_ms), Percentile(result.optimization_ms, 1.0), result.final_optimization_ms);
+  const PoseGraphStatistics& b = result.statistics_before_final;
+  std::printf("per scan, summed: local SLAM %.1f s, pose graph %.1f s (optimisations %.1f s, searches %.1f s, "
+              "precomputations %.1f s); before the final optimisation: %d searches, %zu pending, %d precomputations\n",
+              result.local_ms * 1e-3, result.global_ms * 1e-3, b.total_optimization_ms * 1e-3, b.search_ms * 1e-3,
+              b.precomputation_ms * 1e-3, b.num_searches, b.pending_searches, b.num_precomputations);
+  std::printf("matches: %d rejected by the free-space check; gate: %d accepted, %d rejected as implausible, %d "
+              "confirmed by agreement, %d held\n",
+              s.num_rejected_free_space, s.loop_closure_gate.accepted, s.loop_closure_gate.rejected_implausible,
+              s.loop_closure_gate.confirmed, s.loop_closure_gate.held);
+  std::printf("final: %d searches, %d precomputations (%.1f s), searches %.1f s\n", s.num_searches - b.num_searches,
+              s.num_precomputations - b.num_precomputations, (s.precomputation_ms - b.precomputation_ms) * 1e-3,
+              (s.search_ms - b.search_ms) * 1e-3);
   if (!relations.empty()) {
     std::printf("relations evaluated %d of %d\n", slam_metrics.num_evaluated, slam_metrics.num_relations);
     std::printf("SLAM:     translation %.4f +- %.4f m (max %.3f), rotation %.3f +- %.3f deg\n",
@@ -164,6 +185,20 @@ int main(int argc, char** argv) {
       char line[128];
       std::snprintf(line, sizeof(line), "%lld.%06lld %.6f %.6f %.6f\n", static_cast<long long>(t / 1000000),
                     static_cast<long long>(t % 1000000), p.x(), p.y(), p.rotation());
+      out << line;
+    }
+  }
+  if (!closures_path.empty()) {
+    std::ofstream out(closures_path);
+    out << "# node node_time submap submap_first_time submap_last_time score measured_x measured_y measured_theta "
+           "residual_m residual_deg\n";
+    for (const CarmenLoopClosure& c : result.loop_closures) {
+      const Rigid2d residual = c.measured.inverse() * c.optimized;
+      char line[256];
+      std::snprintf(line, sizeof(line), "%d %.6f %d %.6f %.6f %.3f %.4f %.4f %.5f %.4f %.3f\n", c.node_id,
+                    c.node_time, c.submap_id, c.submap_first_time, c.submap_last_time, c.score, c.measured.x(),
+                    c.measured.y(), c.measured.rotation(), residual.translation().norm(),
+                    std::abs(residual.rotation()) * 180.0 / std::numbers::pi);
       out << line;
     }
   }
@@ -186,7 +221,16 @@ int main(int argc, char** argv) {
                         {"optimization_ms_mean", Mean(result.optimization_ms)},
                         {"optimization_ms_max", Percentile(result.optimization_ms, 1.0)},
                         {"final_optimization_ms", result.final_optimization_ms},
+                        {"local_s", result.local_ms * 1e-3},
+                        {"pose_graph_s", result.global_ms * 1e-3},
+                        {"optimization_s", s.total_optimization_ms * 1e-3},
+                        {"search_s", s.search_ms * 1e-3},
+                        {"precomputation_s", s.precomputation_ms * 1e-3},
+                        {"precomputations", s.num_precomputations},
                         {"total_s", result.total_seconds},
+                        {"cpu_ms_mean", Mean(result.scan_cpu_ms)},
+                        {"cpu_ms_p99", Percentile(result.scan_cpu_ms, 0.99)},
+                        {"total_cpu_s", result.total_cpu_seconds},
                         {"slam", MetricsJson(slam_metrics)},
                         {"odometry", MetricsJson(odom_metrics)}};
     if (json_path == "-") {
