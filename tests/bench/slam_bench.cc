@@ -1,6 +1,8 @@
 // Suite "slam": the robot's 2D SLAM on real logs and in the facade.
 //   - CARMEN intel and aces (Kuemmerle et al. 2009 relations), full ranges and ranges
-//     clipped to 5 m: mean relation errors beside the logs' own odometry, time per scan.
+//     clipped to 5 m: mean relation errors beside the logs' own odometry, time per scan
+//     (wall and thread CPU). Without --quick these are the whole logs, four offline runs
+//     of minutes each (see server/autonomy/slam/README.md); --quick takes 1500 scans.
 //     Published anchors (mean translational error, intel / aces): graph mapping
 //     0.031 / 0.044 m, Cartographer about 0.023 / 0.038 m.
 //   - The facade exploring a synthetic house on slipping wheels in modes NONE and
@@ -44,6 +46,7 @@ bool RunCarmen(const std::string& datasets, const std::string& name, bool quick,
   for (const double clip : {0.0, 5.0}) {
     autonomy::slam::CarmenRunOptions options;
     options.max_range = clip;
+    options.slam = autonomy::slam::DefaultCarmenSlamOptions(clip);
     const autonomy::slam::CarmenRunResult run = autonomy::slam::RunSlamOnCarmenLog(*log, options);
     const auto slam = autonomy::slam::EvaluateRelations(run.slam, *relations);
     const auto odometry = autonomy::slam::EvaluateRelations(run.odometry, *relations);
@@ -55,6 +58,9 @@ bool RunCarmen(const std::string& datasets, const std::string& name, bool quick,
     table->Add(label + ": rotation error mean", slam.rotation_mean_deg, "deg", "log odometry", odometry.rotation_mean_deg);
     table->Add(label + ": time per scan mean", run.total_seconds * 1e3 / log->scans.size(), "ms");
     table->Add(label + ": time per scan p99", Quantile(run.scan_ms, 0.99), "ms");
+    table->Add(label + ": thread CPU per scan mean", run.total_cpu_seconds * 1e3 / log->scans.size(), "ms");
+    table->Add(label + ": thread CPU per scan p99", Quantile(run.scan_cpu_ms, 0.99), "ms");
+    table->Add(label + ": wall time of the run", run.total_seconds, "s");
     table->Add(label + ": loop closures", run.statistics.num_loop_closures, "");
   }
   return true;

@@ -22,7 +22,7 @@ double CpuMs() {
 
 }  // namespace
 
-SlamOptions DefaultCarmenSlamOptions() {
+SlamOptions DefaultCarmenSlamOptions(double max_range) {
   SlamOptions options;
   PoseGraphOptions& graph = options.pose_graph;
   // Offline, no tick to keep short: every queued search runs when its node or submap
@@ -33,10 +33,16 @@ SlamOptions DefaultCarmenSlamOptions() {
   // searches, and building the grids took 484 of 828 s.
   graph.constraint_builder.max_cached_submaps = 100000;
   // A long loop ends metres off (aces: 2.2 m after about 1000 s of driving); the window
-  // must hold it, and the gate must count the drift along the loop, not to a recent tie.
+  // must hold it, and the gate must count the drift along the loop, not to a recent tie;
+  // each search is narrowed to what the gate would accept from it.
   graph.constraint_builder.fast_correlative_scan_matcher.linear_search_window = 5.0;
   graph.constraint_builder.fast_correlative_scan_matcher.branch_and_bound_depth = 7;
   graph.gate_distance_through_graph = true;
+  graph.gate_bounds_search_window = true;
+  // Clipped to 5 m, a scan in a corridor matches anywhere along it (aces at 5 m: a
+  // closure 3.5 m off); a match must constrain the translation in both directions. On the
+  // full ranges the check cost more than it saved (aces 0.042 -> 0.047 m, README).
+  if (max_range > 0.0 && max_range <= 10.0) graph.constraint_builder.min_translation_information_ratio = 0.25;
   return options;
 }
 

@@ -19,10 +19,11 @@ namespace youbot::autonomy::slam {
 // The options for the 180-beam, 1-deg CARMEN logs, offline: SlamOptions' defaults with
 // the loop-closure search changed (carmen_runner.cc; the robot's own defaults are
 // RobotSlamDefaults in ../localization/slam_localizer.cc and are not these).
-SlamOptions DefaultCarmenSlamOptions();
+// max_range: the clip of CarmenRunOptions (m, 0 = the full data).
+SlamOptions DefaultCarmenSlamOptions(double max_range = 0.0);
 
 struct CarmenRunOptions {
-  SlamOptions slam = DefaultCarmenSlamOptions();
+  SlamOptions slam = DefaultCarmenSlamOptions();  // for clipped runs: DefaultCarmenSlamOptions(max_range)
   // m; clip every range here (readings beyond become no-hit). 0 = the full data.
   double max_range = 0.0;
   // m; the logs' "no return" readings (intel 81.83, aces 50.00) are at or above this.

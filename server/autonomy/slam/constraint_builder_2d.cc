@@ -1,6 +1,11 @@
 #include "server/autonomy/slam/constraint_builder_2d.h"
 
+#include <algorithm>
 #include <chrono>
+
+#include <Eigen/Eigenvalues>
+
+#include "server/autonomy/slam/interpolated_grid.h"
 
 namespace youbot::autonomy::slam {
 namespace {
@@ -45,9 +50,24 @@ double ConstraintBuilder2D::FreeSpaceFraction(const ProbabilityGrid& grid, const
   return static_cast<double>(on_free) / static_cast<double>(points.size());
 }
 
+double ConstraintBuilder2D::TranslationInformationRatio(const ProbabilityGrid& grid, const PointCloud& points,
+                                                        const Rigid2d& pose) {
+  const InterpolatedCostGrid field(grid);
+  Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+  for (const Eigen::Vector2f& p : points) {
+    const Eigen::Vector2d q = pose * Eigen::Vector2d(p.cast<double>());
+    Eigen::Vector2d g;
+    field.Evaluate(q.x(), q.y(), &g.x(), &g.y());
+    information.noalias() += g * g.transpose();
+  }
+  const Eigen::Vector2d eigenvalues = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(information).eigenvalues();
+  return eigenvalues.y() > 0.0 ? eigenvalues.x() / eigenvalues.y() : 0.0;
+}
+
 std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const Submap2D& submap,
                                                            const PointCloud& points,
-                                                           const Rigid2d& initial_relative_pose) {
+                                                           const Rigid2d& initial_relative_pose,
+                                                           double max_linear_window, double max_angular_window) {
   if (points.empty()) return std::nullopt;
   ++num_searches_;
   const FastCorrelativeScanMatcher2D& matcher = MatcherFor(submap_id, submap);
@@ -61,7 +81,10 @@ std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const 
   const Rigid2d initial_in_grid = submap.local_pose() * initial_relative_pose;
   float score = 0.0f;
   Rigid2d found;
-  if (!matcher.Match(initial_in_grid, points, static_cast<float>(options_.min_score), &score, &found)) {
+  const FastCorrelativeScanMatcherOptions& window = options_.fast_correlative_scan_matcher;
+  if (!matcher.MatchInWindow(initial_in_grid, points, std::min(window.linear_search_window, max_linear_window),
+                             std::min(window.angular_search_window, max_angular_window),
+                             static_cast<float>(options_.min_score), &score, &found)) {
     return std::nullopt;
   }
   Rigid2d refined;
@@ -70,6 +93,11 @@ std::optional<LoopClosureMatch> ConstraintBuilder2D::Match(int submap_id, const 
       FreeSpaceFraction(submap.grid(), points, refined, options_.free_space_probability) >
           options_.max_free_space_fraction) {
     ++num_rejected_free_space_;
+    return std::nullopt;
+  }
+  if (options_.min_translation_information_ratio > 0.0 &&
+      TranslationInformationRatio(submap.grid(), points, refined) < options_.min_translation_information_ratio) {
+    ++num_rejected_degenerate_;
     return std::nullopt;
   }
   return LoopClosureMatch{submap.local_pose().inverse() * refined, score};

@@ -16,6 +16,7 @@
 #ifndef YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_
 #define YOUBOT_SERVER_AUTONOMY_SLAM_CONSTRAINT_BUILDER_2D_H_
 
+#include <limits>
 #include <list>
 #include <memory>
 #include <optional>
@@ -43,6 +44,10 @@ struct ConstraintBuilderOptions {
   // Free-space verification of a match (step 5); 1 disables it.
   double max_free_space_fraction = 0.05;
   double free_space_probability = 0.45;
+  // Reject a match whose translation the scan does not constrain in every direction: the
+  // smaller over the larger eigenvalue of sum g g^T over the points' map gradients g at
+  // the refined pose (a corridor's walls give ~0: the match may slide along it). 0 = off.
+  double min_translation_information_ratio = 0.0;
 };
 
 // Keeps `ratio` of the pulses, deterministically (Cartographer's FixedRatioSampler).
@@ -80,8 +85,12 @@ class ConstraintBuilder2D {
 
   // Searches around initial_relative_pose (node in submap frame). Returns the refined
   // relative pose when the match scores above min_score.
+  // max_linear_window (m) and max_angular_window (rad) narrow the options' window when
+  // smaller.
   std::optional<LoopClosureMatch> Match(int submap_id, const Submap2D& submap, const PointCloud& points,
-                                        const Rigid2d& initial_relative_pose);
+                                        const Rigid2d& initial_relative_pose,
+                                        double max_linear_window = std::numeric_limits<double>::infinity(),
+                                        double max_angular_window = std::numeric_limits<double>::infinity());
 
   int num_searches() const { return num_searches_; }
   // Branch-and-bound precomputations (cache misses) and wall time, ms: building them, and
@@ -91,6 +100,12 @@ class ConstraintBuilder2D {
   double search_ms() const { return search_ms_; }
   // Matches that scored above min_score but failed the free-space check.
   int num_rejected_free_space() const { return num_rejected_free_space_; }
+  // Matches that passed the free-space check but were degenerate in translation.
+  int num_rejected_degenerate() const { return num_rejected_degenerate_; }
+
+  // The ratio of min_translation_information_ratio for `points` at `pose` in `grid`.
+  static double TranslationInformationRatio(const ProbabilityGrid& grid, const PointCloud& points,
+                                            const Rigid2d& pose);
 
   // The fraction of `points` (tracking frame) that fall, at `pose` (grid frame), on
   // cells of `grid` known to be free (p < free_space_probability).
@@ -105,6 +120,7 @@ class ConstraintBuilder2D {
   std::list<std::pair<int, std::unique_ptr<FastCorrelativeScanMatcher2D>>> cache_;  // most recent first
   int num_searches_ = 0;
   int num_rejected_free_space_ = 0;
+  int num_rejected_degenerate_ = 0;
   int num_precomputations_ = 0;
   double precomputation_ms_ = 0.0;
   double search_ms_ = 0.0;

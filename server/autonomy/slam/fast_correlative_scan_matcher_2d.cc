@@ -11,9 +11,16 @@ FastCorrelativeScanMatcher2D::FastCorrelativeScanMatcher2D(const ProbabilityGrid
 
 bool FastCorrelativeScanMatcher2D::Match(const Rigid2d& initial_pose, const PointCloud& points, float min_score,
                                          float* score, Rigid2d* pose_estimate) const {
+  return MatchInWindow(initial_pose, points, options_.linear_search_window, options_.angular_search_window,
+                       min_score, score, pose_estimate);
+}
+
+bool FastCorrelativeScanMatcher2D::MatchInWindow(const Rigid2d& initial_pose, const PointCloud& points,
+                                                 double linear_window, double angular_window, float min_score,
+                                                 float* score, Rigid2d* pose_estimate) const {
   const PointCloud rotated = TransformPointCloud(points, Rigid2d::Rotation(initial_pose.rotation()));
-  SearchParameters parameters(options_.linear_search_window, options_.angular_search_window, rotated,
-                              limits_.resolution, options_.max_range_for_angular_step);
+  SearchParameters parameters(linear_window, angular_window, rotated, limits_.resolution,
+                              options_.max_range_for_angular_step);
   return MatchWithSearchParameters(std::move(parameters), initial_pose, points, min_score, false, score,
                                    pose_estimate);
 }

@@ -40,6 +40,9 @@ class FastCorrelativeScanMatcher2D {
   // `points` (tracking frame). Returns true and the pose when the best score > min_score.
   bool Match(const Rigid2d& initial_pose, const PointCloud& points, float min_score, float* score,
              Rigid2d* pose_estimate) const;
+  // The same within a window of +-linear_window (m) and +-angular_window (rad).
+  bool MatchInWindow(const Rigid2d& initial_pose, const PointCloud& points, double linear_window,
+                     double angular_window, float min_score, float* score, Rigid2d* pose_estimate) const;
 
   // The same search with explicit parameters; exhaustive = true scores every
   // full-resolution candidate (the reference for tests).

@@ -48,6 +48,7 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   } else {
     node.loop_closure_points = std::make_shared<const PointCloud>();
   }
+  node_distances_.push_back(node.distance);
   nodes_.push_back(std::move(node));
 
   std::vector<int> newly_finished;
@@ -129,6 +130,7 @@ void PoseGraph2D::RunSearches(int budget) {
   }
   statistics_.num_searches = constraint_builder_.num_searches();
   statistics_.num_rejected_free_space = constraint_builder_.num_rejected_free_space();
+  statistics_.num_rejected_degenerate = constraint_builder_.num_rejected_degenerate();
   statistics_.num_precomputations = constraint_builder_.num_precomputations();
   statistics_.precomputation_ms = constraint_builder_.precomputation_ms();
   statistics_.search_ms = constraint_builder_.search_ms();
@@ -142,8 +144,12 @@ void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
   const Rigid2d initial = slot.global_pose.inverse() * node.global_pose;
   if (initial.translation().norm() > options_.constraint_builder.max_constraint_distance) return;
   if (!samplers_[submap_id].Pulse()) return;
-  const std::optional<LoopClosureMatch> match =
-      constraint_builder_.Match(submap_id, *slot.submap, *node.loop_closure_points, initial);
+  const bool narrow = options_.gate_bounds_search_window && options_.loop_closure_gate.enabled;
+  const double distance_before = narrow ? DistanceSinceConstraint(node_id, submap_id) : 0.0;
+  const std::optional<LoopClosureMatch> match = constraint_builder_.Match(
+      submap_id, *slot.submap, *node.loop_closure_points, initial,
+      narrow ? gate_.TranslationBound(distance_before) : std::numeric_limits<double>::infinity(),
+      narrow ? gate_.RotationBound(distance_before) : std::numeric_limits<double>::infinity());
   if (!match) return;
   LoopClosureCandidate candidate;
   candidate.node_id = node_id;
@@ -153,7 +159,7 @@ void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
   const Rigid2d implied = slot.global_pose * match->relative_pose;
   candidate.correction = Rigid2d(implied.translation() - node.global_pose.translation(),
                                  implied.rotation() - node.global_pose.rotation());
-  candidate.distance = DistanceSinceConstraint(node_id, submap_id);
+  candidate.distance = narrow ? distance_before : DistanceSinceConstraint(node_id, submap_id);
   for (const LoopClosureCandidate& accepted : gate_.Check(candidate)) AddLoopClosure(accepted);
   statistics_.loop_closure_gate = gate_.statistics();
 }
@@ -172,29 +178,32 @@ double PoseGraph2D::DistanceSinceConstraint(int node_id, int submap_id) const {
   return std::max(0.0, d);
 }
 
+void AddClosureJumps(const std::vector<double>& node_distance, const std::pair<int, int>& submap_nodes, int node_id,
+                     ClosureJumps* jumps) {
+  const auto [first, last] = submap_nodes;
+  const double half = 0.5 * std::abs(node_distance[last] - node_distance[first]);
+  const int needed = std::max({node_id, first, last}) + 1;
+  if (static_cast<int>(jumps->size()) < needed) jumps->resize(needed);
+  for (const int end : {first, last}) {
+    (*jumps)[node_id].push_back({end, half});
+    (*jumps)[end].push_back({node_id, half});
+  }
+}
+
 double PathDistanceThroughClosures(const std::vector<double>& node_distance,
-                                   const std::vector<std::pair<int, int>>& submap_nodes,
-                                   const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id) {
+                                   const std::vector<std::pair<int, int>>& submap_nodes, const ClosureJumps& jumps,
+                                   int node_id, int submap_id, double max_distance) {
   const int num_nodes = static_cast<int>(node_distance.size());
   const auto [target_first, target_last] = submap_nodes[submap_id];
   // Dijkstra over the nodes; a closure (a, s) joins a to both ends of s at half s's path
   // length each, so that it never shortens the path along s itself.
-  std::vector<std::vector<std::pair<int, double>>> jumps(num_nodes);
-  for (const auto& [a, s] : closures) {
-    const auto [first, last] = submap_nodes[s];
-    const double half = 0.5 * std::abs(node_distance[last] - node_distance[first]);
-    for (const int end : {first, last}) {
-      jumps[a].push_back({end, half});
-      jumps[end].push_back({a, half});
-    }
-  }
   std::vector<double> best(num_nodes, std::numeric_limits<double>::infinity());
   using Entry = std::pair<double, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   best[node_id] = 0.0;
   queue.push({0.0, node_id});
   auto relax = [&](int v, double d) {
-    if (d < best[v]) {
+    if (d < best[v] && d <= max_distance) {
       best[v] = d;
       queue.push({d, v});
     }
@@ -206,24 +215,40 @@ double PathDistanceThroughClosures(const std::vector<double>& node_distance,
     if (v >= target_first && v <= target_last) return d;
     if (v > 0) relax(v - 1, d + std::abs(node_distance[v] - node_distance[v - 1]));
     if (v + 1 < num_nodes) relax(v + 1, d + std::abs(node_distance[v + 1] - node_distance[v]));
-    for (const auto& [w, length] : jumps[v]) relax(w, d + length);
+    if (v < static_cast<int>(jumps.size())) {
+      for (const auto& [w, length] : jumps[v]) relax(w, d + length);
+    }
   }
-  return std::numeric_limits<double>::infinity();
+  return max_distance;
+}
+
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes,
+                                   const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id) {
+  ClosureJumps jumps(node_distance.size());
+  for (const auto& [a, s] : closures) AddClosureJumps(node_distance, submap_nodes[s], a, &jumps);
+  return PathDistanceThroughClosures(node_distance, submap_nodes, jumps, node_id, submap_id);
 }
 
 double PoseGraph2D::DistanceThroughGraph(int node_id, int submap_id) const {
-  std::vector<double> node_distance;
-  node_distance.reserve(nodes_.size());
-  for (const PoseGraphNode& n : nodes_) node_distance.push_back(n.distance);
   std::vector<std::pair<int, int>> submap_nodes;
   submap_nodes.reserve(submaps_.size());
   for (const PoseGraphSubmap& s : submaps_) submap_nodes.push_back({s.first_node, s.last_node});
-  std::vector<std::pair<int, int>> closures;
-  for (size_t i = 0; i < constraints_at_last_optimization_; ++i) {
-    const PoseGraphConstraint& c = constraints_[i];
-    if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) closures.push_back({c.node_id, c.submap_id});
+  // With the window narrowed to the gate's bound: past the distance at which even half
+  // the bound holds the whole window, a longer path changes neither the window nor the
+  // gate's decision for a match found in it.
+  double max_distance = std::numeric_limits<double>::infinity();
+  if (options_.gate_bounds_search_window && options_.loop_closure_gate.enabled) {
+    const LoopClosureGateOptions& g = options_.loop_closure_gate;
+    const FastCorrelativeScanMatcherOptions& w = options_.constraint_builder.fast_correlative_scan_matcher;
+    if (g.large_correction > 0.0 && g.translation_rate > 0.0 && g.rotation_rate > 0.0) {
+      max_distance = std::max(
+          {0.0, (w.linear_search_window / g.large_correction - g.translation_floor) / g.translation_rate,
+           (w.angular_search_window / g.large_correction - g.rotation_floor) / g.rotation_rate});
+    }
   }
-  return PathDistanceThroughClosures(node_distance, submap_nodes, closures, node_id, submap_id);
+  return PathDistanceThroughClosures(node_distances_, submap_nodes, closure_jumps_, node_id, submap_id,
+                                     max_distance);
 }
 
 void PoseGraph2D::AddLoopClosure(const LoopClosureCandidate& candidate) {
@@ -300,6 +325,12 @@ void PoseGraph2D::RunOptimization() {
   // The nodes of the closures this optimisation used are tied to the graph now.
   for (const PoseGraphConstraint& c : constraints_) {
     if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) anchored_nodes_.push_back(c.node_id);
+  }
+  for (size_t i = constraints_at_last_optimization_; i < constraints_.size(); ++i) {
+    const PoseGraphConstraint& c = constraints_[i];
+    if (c.tag != PoseGraphConstraint::Tag::kInterSubmap) continue;
+    const PoseGraphSubmap& s = submaps_[c.submap_id];
+    AddClosureJumps(node_distances_, {s.first_node, s.last_node}, c.node_id, &closure_jumps_);
   }
   constraints_at_last_optimization_ = constraints_.size();
   std::sort(anchored_nodes_.begin(), anchored_nodes_.end());

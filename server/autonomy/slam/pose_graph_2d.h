@@ -21,6 +21,7 @@
 #define YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
 
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <utility>
@@ -55,6 +56,10 @@ struct PoseGraphOptions {
   // submap's nodes or to the nearest such closure's node, whichever is shorter, which
   // undercounts the drift of a long loop whose end is tied to a recent submap only.
   bool gate_distance_through_graph = false;
+  // Narrow each search's window to the correction the gate would let through from it
+  // (floor + rate x d, translation and rotation): a wider one can only find what the gate
+  // rejects. Searches of short loops get cheap, long loops keep the full window.
+  bool gate_bounds_search_window = false;
   ConstraintBuilderOptions constraint_builder;
   LoopClosureGateOptions loop_closure_gate;
   OptimizationOptions optimization;
@@ -106,6 +111,7 @@ struct PoseGraphStatistics {
   int num_loop_closures = 0;
   int num_searches = 0;
   int num_rejected_free_space = 0;  // matches above min_score that failed the free-space check
+  int num_rejected_degenerate = 0;   // ... that passed it but were degenerate in translation
   int num_precomputations = 0;   // branch-and-bound grid stacks built (cache misses)
   double precomputation_ms = 0.0;
   double search_ms = 0.0;        // in the matcher, precomputation excluded
@@ -121,7 +127,14 @@ struct PoseGraphStatistics {
 // path (m along the trajectory) from node_id to any node of submap_id, where a closure
 // (node a, submap s) joins a to both ends of s at half the path length of s each.
 // node_distance[i] is node i's distance along the trajectory; submap_nodes[s] the first
-// and last node of s.
+// and last node of s. Paths longer than max_distance are not followed (it is returned).
+using ClosureJumps = std::vector<std::vector<std::pair<int, double>>>;  // per node: (node, m)
+void AddClosureJumps(const std::vector<double>& node_distance, const std::pair<int, int>& submap_nodes, int node_id,
+                     ClosureJumps* jumps);
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes, const ClosureJumps& jumps,
+                                   int node_id, int submap_id,
+                                   double max_distance = std::numeric_limits<double>::infinity());
 double PathDistanceThroughClosures(const std::vector<double>& node_distance,
                                    const std::vector<std::pair<int, int>>& submap_nodes,
                                    const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id);
@@ -191,6 +204,8 @@ class PoseGraph2D {
   std::vector<PoseGraphConstraint> constraints_;
   std::vector<int> anchored_nodes_;  // sorted: nodes of closures that an optimisation used
   size_t constraints_at_last_optimization_ = 0;
+  std::vector<double> node_distances_;  // nodes_[i].distance
+  ClosureJumps closure_jumps_;          // of the closures an optimisation used
   double DistanceThroughGraph(int node_id, int submap_id) const;
   std::vector<PositionPrior> position_priors_;
   std::vector<YawPrior> yaw_priors_;

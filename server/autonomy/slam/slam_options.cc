@@ -77,6 +77,7 @@ template <typename V> void Fields(V& v, ConstraintBuilderOptions& o) {
   v("max_cached_submaps", o.max_cached_submaps);
   v("max_free_space_fraction", o.max_free_space_fraction);
   v("free_space_probability", o.free_space_probability);
+  v("min_translation_information_ratio", o.min_translation_information_ratio);
 }
 template <typename V> void Fields(V& v, LoopClosureGateOptions& o) {
   v("enabled", o.enabled);
@@ -104,6 +105,7 @@ template <typename V> void Fields(V& v, PoseGraphOptions& o) {
   v("max_searches_per_node", o.max_searches_per_node);
   v("max_searches_per_scan", o.max_searches_per_scan);
   v("gate_distance_through_graph", o.gate_distance_through_graph);
+  v("gate_bounds_search_window", o.gate_bounds_search_window);
   v("constraint_builder", o.constraint_builder);
   v("loop_closure_gate", o.loop_closure_gate);
   v("optimization", o.optimization);

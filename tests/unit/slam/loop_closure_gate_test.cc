@@ -71,7 +71,7 @@ TEST(LoopClosureGate, TheDriftOfALongLoopCountsThroughTheGraph) {
   const int old = 1;      // nodes 10..29
   std::vector<std::pair<int, int>> closures = {{990, recent}};
   // Without closures: the path to the submap's nearest node.
-  EXPECT_DOUBLE_EQ(PathDistanceThroughClosures(distance, submaps, {}, 995, 0), 995.0 - 19.0);
+  EXPECT_DOUBLE_EQ(PathDistanceThroughClosures(distance, submaps, std::vector<std::pair<int, int>>{}, 995, 0), 995.0 - 19.0);
   // Tied to the recent submap: 5 m to node 990, 9.5 m (half of 950..969) to node 950, then
   // along the trajectory to node 19.
   const double d = PathDistanceThroughClosures(distance, submaps, closures, 995, 0);

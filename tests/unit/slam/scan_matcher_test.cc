@@ -1,5 +1,9 @@
+#include <cmath>
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
+#include "server/autonomy/slam/constraint_builder_2d.h"
 #include "server/autonomy/slam/fast_correlative_scan_matcher_2d.h"
 #include "server/autonomy/slam/gauss_newton_scan_matcher_2d.h"
 #include "server/autonomy/slam/real_time_correlative_scan_matcher_2d.h"
@@ -40,6 +44,26 @@ TEST_F(ScanMatcherTest, RealTimeCorrelativeRecoversAKnownOffset) {
   EXPECT_NEAR(found.x(), truth_.x(), 0.05);
   EXPECT_NEAR(found.y(), truth_.y(), 0.05);
   EXPECT_NEAR(found.rotation(), truth_.rotation(), 0.02);
+}
+
+// A loop-closure match must pin the translation in both directions: the whole room scan
+// does; the same scan's returns from the two long walls y = 0 and y = 10 alone (a
+// corridor) do not: along x they can slide (aces clipped to 5 m had a closure 3.5 m off).
+TEST_F(ScanMatcherTest, TranslationInformationRatioFlagsACorridor) {
+  const double room = ConstraintBuilder2D::TranslationInformationRatio(grid_, points_, truth_);
+  PointCloud corridor;
+  for (const Eigen::Vector2f& p : points_) {
+    const Eigen::Vector2d world = truth_ * Eigen::Vector2d(p.cast<double>());
+    if ((std::abs(world.y()) < 0.1 || std::abs(world.y() - 10.0) < 0.1) && world.x() > 0.2 && world.x() < 11.8) {
+      corridor.push_back(p);
+    }
+  }
+  ASSERT_GT(corridor.size(), 20u);
+  const double walls = ConstraintBuilder2D::TranslationInformationRatio(grid_, corridor, truth_);
+  std::printf("translation information ratio: room %.3f, two parallel walls %.3f (%zu points)\n", room, walls,
+              corridor.size());
+  EXPECT_GT(room, 0.25);
+  EXPECT_LT(walls, 0.05);
 }
 
 TEST_F(ScanMatcherTest, GaussNewtonRefinesToSubCellAccuracy) {

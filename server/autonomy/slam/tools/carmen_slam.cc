@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  run.slam = DefaultCarmenSlamOptions(run.max_range);
   try {
     if (!options_path.empty()) run.slam = LoadSlamOptionsFile(options_path, run.slam);
   } catch (const std::exception& e) {
@@ -162,9 +163,9 @@ int main(int argc, char** argv) {
               "precomputations %.1f s); before the final optimisation: %d searches, %zu pending, %d precomputations\n",
               result.local_ms * 1e-3, result.global_ms * 1e-3, b.total_optimization_ms * 1e-3, b.search_ms * 1e-3,
               b.precomputation_ms * 1e-3, b.num_searches, b.pending_searches, b.num_precomputations);
-  std::printf("matches: %d rejected by the free-space check; gate: %d accepted, %d rejected as implausible, %d "
+  std::printf("matches: %d rejected by the free-space check, %d as degenerate; gate: %d accepted, %d rejected as implausible, %d "
               "confirmed by agreement, %d held\n",
-              s.num_rejected_free_space, s.loop_closure_gate.accepted, s.loop_closure_gate.rejected_implausible,
+              s.num_rejected_free_space, s.num_rejected_degenerate, s.loop_closure_gate.accepted, s.loop_closure_gate.rejected_implausible,
               s.loop_closure_gate.confirmed, s.loop_closure_gate.held);
   std::printf("final: %d searches, %d precomputations (%.1f s), searches %.1f s\n", s.num_searches - b.num_searches,
               s.num_precomputations - b.num_precomputations, (s.precomputation_ms - b.precomputation_ms) * 1e-3,
