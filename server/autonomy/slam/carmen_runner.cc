@@ -39,6 +39,11 @@ SlamOptions DefaultCarmenSlamOptions(double max_range) {
   graph.constraint_builder.fast_correlative_scan_matcher.branch_and_bound_depth = 7;
   graph.gate_distance_through_graph = true;
   graph.gate_bounds_search_window = true;
+  // The gate's heading floor 0.1 rad instead of 0.03: intel clipped to 5 m had a part of
+  // the map turned 6-10 deg against the rest with 537 candidates rejected as implausible
+  // (0.163 -> 0.020 m); on the full ranges both logs were the same to 0.2 mm. Aces at 5 m
+  // lost (0.048 -> 0.100 m, a closure 2.5 m off let through; 0.06 did the same): README.
+  graph.loop_closure_gate.rotation_floor = 0.1;
   // Clipped to 5 m, a scan in a corridor matches anywhere along it (aces at 5 m: a
   // closure 3.5 m off); a match must constrain the translation in both directions. On the
   // full ranges the check cost more than it saved (aces 0.042 -> 0.047 m, README).
