@@ -1,7 +1,12 @@
 #include "server/autonomy/slam/pose_graph_2d.h"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <iterator>
+#include <limits>
+#include <queue>
+#include <utility>
 
 namespace youbot::autonomy::slam {
 
@@ -43,6 +48,7 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   } else {
     node.loop_closure_points = std::make_shared<const PointCloud>();
   }
+  node_distances_.push_back(node.distance);
   nodes_.push_back(std::move(node));
 
   std::vector<int> newly_finished;
@@ -66,19 +72,15 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   }
 
   if (options_.loop_closure_enabled) {
-    // Pushed to the front one at a time from the last submap, the new node's own searches
-    // keep their submap order there.
-    const bool front = options_.new_node_searches_first;
     const int num_submaps = static_cast<int>(submaps_.size());
-    for (int k = 0; k < num_submaps; ++k) {
-      const int s = front ? num_submaps - 1 - k : k;
+    for (int s = 0; s < num_submaps; ++s) {
       if (submaps_[s].finished && (node_id < submaps_[s].first_node || node_id > submaps_[s].last_node)) {
-        Enqueue(node_id, s, front);
+        pending_.push_back({node_id, s});
       }
     }
     for (const int s : newly_finished) {
       for (int n = 0; n < node_id; ++n) {
-        if (n < submaps_[s].first_node || n > submaps_[s].last_node) Enqueue(n, s, false);
+        if (n < submaps_[s].first_node || n > submaps_[s].last_node) pending_.push_back({n, s});
       }
     }
   }
@@ -110,44 +112,6 @@ void PoseGraph2D::AddYawPrior(int node_id, double yaw, double sigma) {
   yaw_priors_.push_back({node_id, yaw, sigma});
 }
 
-namespace {
-
-bool LowerPriority(double a_distance, long a_order, double b_distance, long b_order) {
-  if (a_distance != b_distance) return a_distance < b_distance;
-  return a_order > b_order;  // the earlier queued first
-}
-
-}  // namespace
-
-void PoseGraph2D::Enqueue(int node_id, int submap_id, bool front) {
-  Search search{node_id, submap_id, 0.0, next_order_++};
-  if (options_.longest_loop_first) {
-    search.distance = DistanceSinceConstraint(node_id, submap_id);
-    pending_.push_back(search);
-    std::push_heap(pending_.begin(), pending_.end(), [](const Search& a, const Search& b) {
-      return LowerPriority(a.distance, a.order, b.distance, b.order);
-    });
-  } else if (front) {
-    pending_.push_front(search);
-  } else {
-    pending_.push_back(search);
-  }
-}
-
-PoseGraph2D::Search PoseGraph2D::PopSearch() {
-  if (options_.longest_loop_first) {
-    std::pop_heap(pending_.begin(), pending_.end(), [](const Search& a, const Search& b) {
-      return LowerPriority(a.distance, a.order, b.distance, b.order);
-    });
-    const Search search = pending_.back();
-    pending_.pop_back();
-    return search;
-  }
-  const Search search = pending_.front();
-  pending_.pop_front();
-  return search;
-}
-
 void PoseGraph2D::AddScanWithoutNode() {
   optimized_last_call_ = false;
   if (options_.loop_closure_enabled && options_.max_searches_per_scan > 0 && !pending_.empty()) {
@@ -158,12 +122,18 @@ void PoseGraph2D::AddScanWithoutNode() {
 void PoseGraph2D::RunSearches(int budget) {
   int runs = 0;
   while (!pending_.empty() && (budget <= 0 || runs < budget)) {
-    const Search search = PopSearch();
+    const Search search = pending_.front();
+    pending_.pop_front();
     const int before = constraint_builder_.num_searches();
     ComputeConstraint(search.node_id, search.submap_id);
     runs += constraint_builder_.num_searches() - before;
   }
   statistics_.num_searches = constraint_builder_.num_searches();
+  statistics_.num_rejected_free_space = constraint_builder_.num_rejected_free_space();
+  statistics_.num_rejected_degenerate = constraint_builder_.num_rejected_degenerate();
+  statistics_.num_precomputations = constraint_builder_.num_precomputations();
+  statistics_.precomputation_ms = constraint_builder_.precomputation_ms();
+  statistics_.search_ms = constraint_builder_.search_ms();
   statistics_.pending_searches = pending_.size();
 }
 
@@ -174,8 +144,12 @@ void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
   const Rigid2d initial = slot.global_pose.inverse() * node.global_pose;
   if (initial.translation().norm() > options_.constraint_builder.max_constraint_distance) return;
   if (!samplers_[submap_id].Pulse()) return;
-  const std::optional<LoopClosureMatch> match =
-      constraint_builder_.Match(submap_id, *slot.submap, *node.loop_closure_points, initial);
+  const bool narrow = options_.gate_bounds_search_window && options_.loop_closure_gate.enabled;
+  const double distance_before = narrow ? DistanceSinceConstraint(node_id, submap_id) : 0.0;
+  const std::optional<LoopClosureMatch> match = constraint_builder_.Match(
+      submap_id, *slot.submap, *node.loop_closure_points, initial,
+      narrow ? gate_.TranslationBound(distance_before) : std::numeric_limits<double>::infinity(),
+      narrow ? gate_.RotationBound(distance_before) : std::numeric_limits<double>::infinity());
   if (!match) return;
   LoopClosureCandidate candidate;
   candidate.node_id = node_id;
@@ -185,12 +159,13 @@ void PoseGraph2D::ComputeConstraint(int node_id, int submap_id) {
   const Rigid2d implied = slot.global_pose * match->relative_pose;
   candidate.correction = Rigid2d(implied.translation() - node.global_pose.translation(),
                                  implied.rotation() - node.global_pose.rotation());
-  candidate.distance = DistanceSinceConstraint(node_id, submap_id);
+  candidate.distance = narrow ? distance_before : DistanceSinceConstraint(node_id, submap_id);
   for (const LoopClosureCandidate& accepted : gate_.Check(candidate)) AddLoopClosure(accepted);
   statistics_.loop_closure_gate = gate_.statistics();
 }
 
 double PoseGraph2D::DistanceSinceConstraint(int node_id, int submap_id) const {
+  if (options_.gate_distance_through_graph) return DistanceThroughGraph(node_id, submap_id);
   const PoseGraphSubmap& slot = submaps_[submap_id];
   const double at = nodes_[node_id].distance;
   double d = 0.0;
@@ -201,6 +176,79 @@ double PoseGraph2D::DistanceSinceConstraint(int node_id, int submap_id) const {
   if (it != anchored_nodes_.end()) d = std::min(d, nodes_[*it].distance - at);
   if (it != anchored_nodes_.begin()) d = std::min(d, at - nodes_[*std::prev(it)].distance);
   return std::max(0.0, d);
+}
+
+void AddClosureJumps(const std::vector<double>& node_distance, const std::pair<int, int>& submap_nodes, int node_id,
+                     ClosureJumps* jumps) {
+  const auto [first, last] = submap_nodes;
+  const double half = 0.5 * std::abs(node_distance[last] - node_distance[first]);
+  const int needed = std::max({node_id, first, last}) + 1;
+  if (static_cast<int>(jumps->size()) < needed) jumps->resize(needed);
+  for (const int end : {first, last}) {
+    (*jumps)[node_id].push_back({end, half});
+    (*jumps)[end].push_back({node_id, half});
+  }
+}
+
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes, const ClosureJumps& jumps,
+                                   int node_id, int submap_id, double max_distance) {
+  const int num_nodes = static_cast<int>(node_distance.size());
+  const auto [target_first, target_last] = submap_nodes[submap_id];
+  // Dijkstra over the nodes; a closure (a, s) joins a to both ends of s at half s's path
+  // length each, so that it never shortens the path along s itself.
+  std::vector<double> best(num_nodes, std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  best[node_id] = 0.0;
+  queue.push({0.0, node_id});
+  auto relax = [&](int v, double d) {
+    if (d < best[v] && d <= max_distance) {
+      best[v] = d;
+      queue.push({d, v});
+    }
+  };
+  while (!queue.empty()) {
+    const auto [d, v] = queue.top();
+    queue.pop();
+    if (d > best[v]) continue;
+    if (v >= target_first && v <= target_last) return d;
+    if (v > 0) relax(v - 1, d + std::abs(node_distance[v] - node_distance[v - 1]));
+    if (v + 1 < num_nodes) relax(v + 1, d + std::abs(node_distance[v + 1] - node_distance[v]));
+    if (v < static_cast<int>(jumps.size())) {
+      for (const auto& [w, length] : jumps[v]) relax(w, d + length);
+    }
+  }
+  return max_distance;
+}
+
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes,
+                                   const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id) {
+  ClosureJumps jumps(node_distance.size());
+  for (const auto& [a, s] : closures) AddClosureJumps(node_distance, submap_nodes[s], a, &jumps);
+  return PathDistanceThroughClosures(node_distance, submap_nodes, jumps, node_id, submap_id);
+}
+
+double PoseGraph2D::DistanceThroughGraph(int node_id, int submap_id) const {
+  std::vector<std::pair<int, int>> submap_nodes;
+  submap_nodes.reserve(submaps_.size());
+  for (const PoseGraphSubmap& s : submaps_) submap_nodes.push_back({s.first_node, s.last_node});
+  // With the window narrowed to the gate's bound: past the distance at which even half
+  // the bound holds the whole window, a longer path changes neither the window nor the
+  // gate's decision for a match found in it.
+  double max_distance = std::numeric_limits<double>::infinity();
+  if (options_.gate_bounds_search_window && options_.loop_closure_gate.enabled) {
+    const LoopClosureGateOptions& g = options_.loop_closure_gate;
+    const FastCorrelativeScanMatcherOptions& w = options_.constraint_builder.fast_correlative_scan_matcher;
+    if (g.large_correction > 0.0 && g.translation_rate > 0.0 && g.rotation_rate > 0.0) {
+      max_distance = std::max(
+          {0.0, (w.linear_search_window / g.large_correction - g.translation_floor) / g.translation_rate,
+           (w.angular_search_window / g.large_correction - g.rotation_floor) / g.rotation_rate});
+    }
+  }
+  return PathDistanceThroughClosures(node_distances_, submap_nodes, closure_jumps_, node_id, submap_id,
+                                     max_distance);
 }
 
 void PoseGraph2D::AddLoopClosure(const LoopClosureCandidate& candidate) {
@@ -278,6 +326,13 @@ void PoseGraph2D::RunOptimization() {
   for (const PoseGraphConstraint& c : constraints_) {
     if (c.tag == PoseGraphConstraint::Tag::kInterSubmap) anchored_nodes_.push_back(c.node_id);
   }
+  for (size_t i = constraints_at_last_optimization_; i < constraints_.size(); ++i) {
+    const PoseGraphConstraint& c = constraints_[i];
+    if (c.tag != PoseGraphConstraint::Tag::kInterSubmap) continue;
+    const PoseGraphSubmap& s = submaps_[c.submap_id];
+    AddClosureJumps(node_distances_, {s.first_node, s.last_node}, c.node_id, &closure_jumps_);
+  }
+  constraints_at_last_optimization_ = constraints_.size();
   std::sort(anchored_nodes_.begin(), anchored_nodes_.end());
   anchored_nodes_.erase(std::unique(anchored_nodes_.begin(), anchored_nodes_.end()), anchored_nodes_.end());
 

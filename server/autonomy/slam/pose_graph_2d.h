@@ -12,16 +12,19 @@
 //   - absolute priors: a position (e.g. a GPS fix) or a yaw (compass) on a node.
 // When a node arrives: it is linked to its submaps and its predecessor; searches are
 // queued for it against every finished submap, and, when a submap has just finished,
-// for every older node against that submap; at most max_searches_per_node queued
-// searches then run (and max_searches_per_scan on a scan that adds no node). Every optimize_every_n_nodes nodes (or after a loop closure, or
+// for every older node against that submap (first in, first out); at most
+// max_searches_per_node queued searches then run (and max_searches_per_scan on a scan
+// that adds no node). Every optimize_every_n_nodes nodes (or after a loop closure, or
 // a position prior) the whole graph is optimised (OptimizationProblem2D) and nodes
 // added later are placed with the resulting local-to-global transform.
 #ifndef YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
 #define YOUBOT_SERVER_AUTONOMY_SLAM_POSE_GRAPH_2D_H_
 
 #include <deque>
+#include <limits>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "server/autonomy/slam/constraint_builder_2d.h"
@@ -43,17 +46,20 @@ struct PoseGraphOptions {
   bool optimize_on_position_prior = true;
   // Queued loop-closure searches run per added node (0 = all, at once).
   int max_searches_per_node = 4;
-  // The new node's own searches (against the finished submaps) go to the front of the
-  // queue instead of behind the backlog (old nodes against a just-finished submap, a few
-  // hundred at a time), so a revisit closes while the robot is there.
-  bool new_node_searches_first = false;
   // Queued searches run on a scan that adds no node (Slam2D::AddScan; 0 = none). Nodes
   // come every 0.2 m or 3 deg, scans at 20 Hz: this spreads the backlog over the ticks
   // between nodes instead of letting it grow.
   int max_searches_per_scan = 0;
-  // Run the queued search whose node lies farthest along the path from the submap (or
-  // from the nearest closure an optimisation used) first: a long loop before a short one.
-  bool longest_loop_first = false;
+  // The gate's distance d (LoopClosureGate2D) as the shortest path through the graph
+  // (PathDistanceThroughClosures): along the trajectory, with each closure an
+  // optimisation used as a shortcut between its node and its submap. Off: the path to the
+  // submap's nodes or to the nearest such closure's node, whichever is shorter, which
+  // undercounts the drift of a long loop whose end is tied to a recent submap only.
+  bool gate_distance_through_graph = false;
+  // Narrow each search's window to the correction the gate would let through from it
+  // (floor + rate x d, translation and rotation): a wider one can only find what the gate
+  // rejects. Searches of short loops get cheap, long loops keep the full window.
+  bool gate_bounds_search_window = false;
   ConstraintBuilderOptions constraint_builder;
   LoopClosureGateOptions loop_closure_gate;
   OptimizationOptions optimization;
@@ -104,6 +110,11 @@ struct PoseGraphStatistics {
   int num_submaps = 0;
   int num_loop_closures = 0;
   int num_searches = 0;
+  int num_rejected_free_space = 0;  // matches above min_score that failed the free-space check
+  int num_rejected_degenerate = 0;   // ... that passed it but were degenerate in translation
+  int num_precomputations = 0;   // branch-and-bound grid stacks built (cache misses)
+  double precomputation_ms = 0.0;
+  double search_ms = 0.0;        // in the matcher, precomputation excluded
   LoopClosureGateStatistics loop_closure_gate;
   int num_optimizations = 0;
   size_t pending_searches = 0;
@@ -111,6 +122,22 @@ struct PoseGraphStatistics {
   double total_optimization_ms = 0.0;
   double max_optimization_ms = 0.0;
 };
+
+// The drift distance of PoseGraphOptions::gate_distance_through_graph: the shortest
+// path (m along the trajectory) from node_id to any node of submap_id, where a closure
+// (node a, submap s) joins a to both ends of s at half the path length of s each.
+// node_distance[i] is node i's distance along the trajectory; submap_nodes[s] the first
+// and last node of s. Paths longer than max_distance are not followed (it is returned).
+using ClosureJumps = std::vector<std::vector<std::pair<int, double>>>;  // per node: (node, m)
+void AddClosureJumps(const std::vector<double>& node_distance, const std::pair<int, int>& submap_nodes, int node_id,
+                     ClosureJumps* jumps);
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes, const ClosureJumps& jumps,
+                                   int node_id, int submap_id,
+                                   double max_distance = std::numeric_limits<double>::infinity());
+double PathDistanceThroughClosures(const std::vector<double>& node_distance,
+                                   const std::vector<std::pair<int, int>>& submap_nodes,
+                                   const std::vector<std::pair<int, int>>& closures, int node_id, int submap_id);
 
 class PoseGraph2D {
  public:
@@ -158,11 +185,7 @@ class PoseGraph2D {
   struct Search {
     int node_id;
     int submap_id;
-    double distance = 0.0;  // DistanceSinceConstraint when queued (longest_loop_first)
-    long order = 0;         // queue order, the tie-break
   };
-  void Enqueue(int node_id, int submap_id, bool front);
-  Search PopSearch();
 
   int SubmapIdFor(const std::shared_ptr<const Submap2D>& submap);
   // Runs queued searches until `budget` matcher runs were made (0 = all).
@@ -180,10 +203,13 @@ class PoseGraph2D {
   std::vector<FixedRatioSampler> samplers_;  // per submap
   std::vector<PoseGraphConstraint> constraints_;
   std::vector<int> anchored_nodes_;  // sorted: nodes of closures that an optimisation used
+  size_t constraints_at_last_optimization_ = 0;
+  std::vector<double> node_distances_;  // nodes_[i].distance
+  ClosureJumps closure_jumps_;          // of the closures an optimisation used
+  double DistanceThroughGraph(int node_id, int submap_id) const;
   std::vector<PositionPrior> position_priors_;
   std::vector<YawPrior> yaw_priors_;
-  std::deque<Search> pending_;  // FIFO; a max-heap on (distance, -order) with longest_loop_first
-  long next_order_ = 0;
+  std::deque<Search> pending_;  // FIFO
   int nodes_since_optimization_ = 0;
   int loop_closures_since_optimization_ = 0;
   bool optimized_last_call_ = false;
