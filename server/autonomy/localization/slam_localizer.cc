@@ -27,7 +27,11 @@ nlohmann::json RobotSlamDefaults() {
   // within +-0.2 rad (heading drifts far less between revisits; a third of the cost of
   // +-30 deg, the same closures); loop closures weighted 20 / 40 (1/m, 1/rad) instead of
   // 50 / 100: stiffer closures fought local SLAM on the 15 x 15 m house with 3x slip
-  // (ATE 9.7 cm, growing) where these keep it bounded (2.4 cm).
+  // (ATE 9.7 cm, growing) where these keep it bounded (2.4 cm). The searches of the newest
+  // node go first: the queue grows to thousands of searches over an exploration, and in
+  // FIFO order the current pose waited minutes for its closures (tables bench, NONE, 11
+  // houses: exploration ATE max 6.12 cm and 2 houses over a bar, table centres within 5 cm
+  // 24 of 33, in FIFO order; 3.74 cm, none over, 31 of 33 newest first; slam/README.md).
   return nlohmann::json::parse(R"({
     "local": {
       "motion_filter": {"max_distance_meters": 0.2, "max_angle_radians": 0.05, "max_time_seconds": 5.0},
@@ -37,7 +41,7 @@ nlohmann::json RobotSlamDefaults() {
       "submaps": {"num_range_data": 60}
     },
     "pose_graph": {"optimize_every_n_nodes": 60, "min_nodes_between_optimizations": 20,
-                   "max_searches_per_node": 2,
+                   "max_searches_per_node": 2, "new_node_searches_first": true,
                    "loop_closure_translation_weight": 20.0, "loop_closure_rotation_weight": 40.0,
                    "constraint_builder": {"fast_correlative_scan_matcher": {"angular_search_window": 0.2}}}
   })");

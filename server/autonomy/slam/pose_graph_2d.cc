@@ -72,10 +72,18 @@ int PoseGraph2D::AddNode(const LocalMatchingResult& result, const std::optional<
   }
 
   if (options_.loop_closure_enabled) {
+    // Pushed to the front one at a time from the last submap, the new node's own searches
+    // keep their submap order there.
+    const bool front = options_.new_node_searches_first;
     const int num_submaps = static_cast<int>(submaps_.size());
-    for (int s = 0; s < num_submaps; ++s) {
+    for (int k = 0; k < num_submaps; ++k) {
+      const int s = front ? num_submaps - 1 - k : k;
       if (submaps_[s].finished && (node_id < submaps_[s].first_node || node_id > submaps_[s].last_node)) {
-        pending_.push_back({node_id, s});
+        if (front) {
+          pending_.push_front({node_id, s});
+        } else {
+          pending_.push_back({node_id, s});
+        }
       }
     }
     for (const int s : newly_finished) {

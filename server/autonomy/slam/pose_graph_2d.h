@@ -12,7 +12,8 @@
 //   - absolute priors: a position (e.g. a GPS fix) or a yaw (compass) on a node.
 // When a node arrives: it is linked to its submaps and its predecessor; searches are
 // queued for it against every finished submap, and, when a submap has just finished,
-// for every older node against that submap (first in, first out); at most
+// for every older node against that submap (first in, first out, but with
+// new_node_searches_first the new node's own searches go to the front); at most
 // max_searches_per_node queued searches then run (and max_searches_per_scan on a scan
 // that adds no node). Every optimize_every_n_nodes nodes (or after a loop closure, or
 // a position prior) the whole graph is optimised (OptimizationProblem2D) and nodes
@@ -46,6 +47,10 @@ struct PoseGraphOptions {
   bool optimize_on_position_prior = true;
   // Queued loop-closure searches run per added node (0 = all, at once).
   int max_searches_per_node = 4;
+  // The new node's own searches (against the finished submaps) go to the front of the
+  // queue instead of behind the backlog (old nodes against a just-finished submap, a few
+  // hundred at a time), so a revisit closes while the robot is there.
+  bool new_node_searches_first = false;
   // Queued searches run on a scan that adds no node (Slam2D::AddScan; 0 = none). Nodes
   // come every 0.2 m or 3 deg, scans at 20 Hz: this spreads the backlog over the ticks
   // between nodes instead of letting it grow.
@@ -209,7 +214,7 @@ class PoseGraph2D {
   double DistanceThroughGraph(int node_id, int submap_id) const;
   std::vector<PositionPrior> position_priors_;
   std::vector<YawPrior> yaw_priors_;
-  std::deque<Search> pending_;  // FIFO
+  std::deque<Search> pending_;  // FIFO; the new node's own searches in front with new_node_searches_first
   int nodes_since_optimization_ = 0;
   int loop_closures_since_optimization_ = 0;
   bool optimized_last_call_ = false;

@@ -103,6 +103,7 @@ template <typename V> void Fields(V& v, PoseGraphOptions& o) {
   v("min_nodes_between_optimizations", o.min_nodes_between_optimizations);
   v("optimize_on_position_prior", o.optimize_on_position_prior);
   v("max_searches_per_node", o.max_searches_per_node);
+  v("new_node_searches_first", o.new_node_searches_first);
   v("max_searches_per_scan", o.max_searches_per_scan);
   v("gate_distance_through_graph", o.gate_distance_through_graph);
   v("gate_bounds_search_window", o.gate_bounds_search_window);

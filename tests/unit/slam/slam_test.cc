@@ -143,6 +143,21 @@ TEST(Slam2D, WithoutLoopClosureTheErrorGrowsLapByLap) {
   EXPECT_LT(with.lap_mean_error[kLaps - 1], 0.5 * without.lap_mean_error[kLaps - 1]);
 }
 
+// pose_graph.new_node_searches_first (on in the robot's defaults, off in SlamOptions)
+// reorders the searches only: the two-lap run still closes loops and stays far better than
+// odometry with it on.
+TEST(Slam2D, NewNodeSearchesFirstStillClosesTheLoops) {
+  SlamOptions options = SyntheticOptions();
+  options.pose_graph.new_node_searches_first = true;
+  EXPECT_TRUE(SlamOptionsFromJson(nlohmann::json::parse(R"({"pose_graph": {"new_node_searches_first": true}})"))
+                  .pose_graph.new_node_searches_first);
+  const SyntheticRun run = RunSynthetic(options, 1);
+  std::printf("synthetic, new node first: SLAM mean %.4f m (max %.4f), odometry mean %.4f m, %d loop closures\n",
+              run.slam_mean_error, run.slam_max_error, run.odometry_mean_error, run.loop_closures);
+  EXPECT_GT(run.loop_closures, 10);
+  EXPECT_LT(run.slam_mean_error, 0.2 * run.odometry_mean_error);
+}
+
 // pose_graph.max_searches_per_scan (off by default; measured no better in the real sim,
 // see the README) runs queued searches on the scans between nodes: the backlog left at
 // the end of one lap shrinks, more searches run while driving, and the run
