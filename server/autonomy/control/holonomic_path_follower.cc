@@ -5,7 +5,7 @@
 #include <limits>
 #include <numbers>
 
-#include "server/autonomy/control/angle.h"
+#include "server/autonomy/localization/pose_2d.h"
 
 namespace youbot::autonomy::control {
 
@@ -66,7 +66,7 @@ Eigen::Vector2d HolonomicPathFollower::PointAhead(double distance) const {
 
 double HolonomicPathFollower::YawRate(double desired_yaw, double yaw, double clearance) const {
   const auto& l = options_.limits;
-  const double yaw_error = WrapAngle(desired_yaw - yaw);
+  const double yaw_error = localization::NormalizeAngle(desired_yaw - yaw);
   double max_yaw_rate = l.max_yaw_rate;
   if (clearance < options_.turn_clearance) {
     const double t = std::clamp((clearance - options_.stop_clearance) /
@@ -90,7 +90,7 @@ double HolonomicPathFollower::TravelHeading(double travel, double yaw) {
     if (axis != 0 && !options_.sideways) continue;
     // Travelling along the base's +y (left) axis means facing travel - pi/2.
     const double heading = travel - axis * std::numbers::pi / 2;
-    double score = std::abs(WrapAngle(heading - yaw));
+    double score = std::abs(localization::NormalizeAngle(heading - yaw));
     if (axis != 0) score += options_.sideways_penalty;
     if (axis != state_.travel_axis) score += options_.heading_hysteresis;
     if (score < best) {
@@ -105,7 +105,7 @@ double HolonomicPathFollower::TravelHeading(double travel, double yaw) {
 double HolonomicPathFollower::LookHeading(const Eigen::Vector2d& position, double yaw) const {
   if (!look_at_ || (*look_at_ - position).norm() <= 0.2) return yaw;
   const double bearing = std::atan2(look_at_->y() - position.y(), look_at_->x() - position.x());
-  const double error = WrapAngle(bearing - yaw);
+  const double error = localization::NormalizeAngle(bearing - yaw);
   if (std::abs(error) <= options_.look_tolerance) return yaw;
   // Turn just far enough to bring look_at inside the tolerance (a little beyond it).
   return yaw + error - std::copysign(0.8 * options_.look_tolerance, error);
@@ -182,13 +182,13 @@ BaseVelocity HolonomicPathFollower::Compute(const Eigen::Vector3d& pose, const B
   // base keeps its yaw or turns to look_at): turn until the travel is on the side instead,
   // or the blind-sector limit below would hold the base still for good.
   if (world_velocity.norm() > 1e-9) {
-    const double off = WrapAngle(std::atan2(world_velocity.y(), world_velocity.x()) - desired_yaw);
+    const double off = localization::NormalizeAngle(std::atan2(world_velocity.y(), world_velocity.x()) - desired_yaw);
     if (std::abs(off) > options_.max_travel_bearing) desired_yaw += off - std::copysign(std::numbers::pi / 2, off);
   }
   desired.yaw_rate = YawRate(desired_yaw, yaw, clearance);
   // Never into the lidar's blind rear sector: the base turns first.
   if (world_velocity.norm() > 1e-9) {
-    const double bearing = std::abs(WrapAngle(std::atan2(world_velocity.y(), world_velocity.x()) - yaw));
+    const double bearing = std::abs(localization::NormalizeAngle(std::atan2(world_velocity.y(), world_velocity.x()) - yaw));
     if (bearing > options_.max_travel_bearing) {
       const double t = (options_.blind_bearing - bearing) /
                        std::max(1e-6, options_.blind_bearing - options_.max_travel_bearing);

@@ -5,7 +5,7 @@
 #include <iterator>
 #include <limits>
 
-#include "server/autonomy/control/angle.h"
+#include "server/autonomy/localization/pose_2d.h"
 
 namespace youbot::autonomy::control {
 
@@ -35,7 +35,7 @@ void SafetyLayer::AddScan(const LidarScan& scan, const Eigen::Vector3d& pose, do
       const Eigen::Vector2d l = stored.point - laser;
       const double rho = l.norm();
       if (rho > options_.min_range) {
-        const double bearing = WrapAngle(std::atan2(l.y(), l.x()) - laser_yaw);
+        const double bearing = localization::NormalizeAngle(std::atan2(l.y(), l.x()) - laser_yaw);
         const long i = std::lround((bearing - scan.angle_min) / scan.angle_increment);
         if (i >= 1 && i + 1 < n) {
           // Forgotten only when the ray and both its neighbours went past it.
