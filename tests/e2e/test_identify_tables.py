@@ -148,11 +148,11 @@ class IdentifyTablesE2E(unittest.TestCase):
 
     @unittest.expectedFailure
     def test_none_centres_within_5cm(self):
-        # Measured after the trajectory alignment: 143 / 27 / 58 mm on the default house
-        # (119 / 121 / 24 mm through the map frame), with the robot's own position error
-        # 332 mm at the end: the estimate drifts during the identification drive, after
-        # the exploration that dominates the fit. The tables bench (NONE, default and seeds
-        # 1-5) has 11 of 18 within the bars after the alignment, centre p50 41 mm.
+        # Measured after the trajectory alignment, with the loop-closure searches of the
+        # newest node first and the tables moving with their pose-graph nodes: 39.3 / 3.0 /
+        # 87.9 mm on the default house (the robot 81 mm off at the end). The tables bench
+        # (NONE, in process, default and seeds 1-10) has 31 of 33 within the bars, centre
+        # p50 13.8 mm, max 80 mm; through the server the routes differ from in process.
         line, failures = self.slam_house()
         self.assertEqual(failures, [], line)
 
