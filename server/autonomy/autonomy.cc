@@ -40,6 +40,7 @@ struct Autonomy::Impl {
   std::vector<TableReport> measured_tables;
   std::vector<std::optional<localization::NodeAnchor>> table_anchors;
   std::vector<std::optional<localization::NodeAnchor>> identify_anchors;  // of the running one
+  int followed_optimizations = -1;  // the optimisation `tables` were last moved after
   std::vector<TableReport> tables;
   std::unique_ptr<missions::TransferObjectsBehavior> transfer;
   std::vector<ObjectTransferReport> transfers;
@@ -119,7 +120,8 @@ TableReport MovedTable(TableReport table, const Eigen::Vector3d& motion) {
 }  // namespace
 
 void Autonomy::Impl::FollowTableAnchors() {
-  if (!slam) return;
+  if (!slam || slam->num_optimizations() == followed_optimizations) return;
+  followed_optimizations = slam->num_optimizations();
   for (size_t i = 0; i < measured_tables.size() && i < table_anchors.size() && i < tables.size(); ++i) {
     if (table_anchors[i]) tables[i] = MovedTable(measured_tables[i], slam->MotionSince(*table_anchors[i]));
   }
@@ -191,6 +193,7 @@ CommandFrame Autonomy::Act(const SensorFrame& sensors) {
     if (s.status.state == BehaviorState::kSucceeded) {
       s.measured_tables = s.tables = s.identify->tables();
       s.table_anchors = s.identify_anchors;
+      s.followed_optimizations = -1;
       s.FollowTableAnchors();
     }
     command.base = s.safety.Limit(command.base, s.localizer.odometry().pose());

@@ -164,6 +164,8 @@ Eigen::Vector3d SlamLocalizer::MotionSince(const NodeAnchor& anchor) const {
   return ToVector(slam_->MotionSince({anchor.node, ToRigid(anchor.pose)}));
 }
 
+int SlamLocalizer::num_optimizations() const { return slam_->pose_graph().statistics().num_optimizations; }
+
 std::vector<std::pair<double, Eigen::Vector3d>> SlamLocalizer::Trajectory() const {
   std::vector<std::pair<double, Eigen::Vector3d>> out;
   for (const auto& node : slam_->pose_graph().nodes()) out.emplace_back(node.time, ToVector(node.global_pose));

@@ -102,6 +102,8 @@ class SlamLocalizer {
   // The rigid motion (map frame) the optimisations have applied to the anchor's node
   // since: a point p estimated beside the anchor now lies at TransformPoint(motion, p).
   Eigen::Vector3d MotionSince(const NodeAnchor& anchor) const;
+  // Pose-graph optimisations so far: node poses change only with them.
+  int num_optimizations() const;
 
   // Optimised node poses (map frame) with their times, for evaluation.
   std::vector<std::pair<double, Eigen::Vector3d>> Trajectory() const;

@@ -23,4 +23,9 @@ control::HolonomicPathFollower::LineCheck CostmapLineCheck(const mapping::Inflat
   };
 }
 
+BaseVelocity BackOffCommand(const Eigen::Vector2d& direction, double speed, const BaseVelocity& previous, double dt,
+                            const control::VelocityLimits& limits) {
+  return control::LimitVelocity({direction.x() * speed, direction.y() * speed, 0.0}, previous, dt, limits);
+}
+
 }  // namespace youbot::autonomy::missions

@@ -20,6 +20,11 @@ void EndStatus(BehaviorState state, const std::string& error, BehaviorStatus& st
 control::HolonomicPathFollower::LineCheck CostmapLineCheck(const mapping::InflationCostmap& costmap,
                                                            double escape_radius);
 
+// A stuck base's back-off: `speed` (m/s) along the unit `direction` (base frame), no turn,
+// within `limits` from the `previous` command over `dt` (s).
+BaseVelocity BackOffCommand(const Eigen::Vector2d& direction, double speed, const BaseVelocity& previous, double dt,
+                            const control::VelocityLimits& limits);
+
 }  // namespace youbot::autonomy::missions
 
 #endif  // YOUBOT_SERVER_AUTONOMY_MISSIONS_BEHAVIOR_COMMON_H_

@@ -305,9 +305,8 @@ BaseVelocity ExploreBehavior::Tick(const ExploreTickInput& input, const mapping:
 
   if (phase_ == Phase::kRecovering) {
     if (input.time < recovery_until_) {
-      const BaseVelocity backoff{recovery_direction_.x() * options_.backoff_speed,
-                                 recovery_direction_.y() * options_.backoff_speed, 0.0};
-      return finish_tick(control::LimitVelocity(backoff, input.previous, input.dt, limits));
+      return finish_tick(
+          BackOffCommand(recovery_direction_, options_.backoff_speed, input.previous, input.dt, limits));
     }
     phase_ = Phase::kSelecting;
     motion_anchor_ = position;
@@ -370,9 +369,7 @@ BaseVelocity ExploreBehavior::Tick(const ExploreTickInput& input, const mapping:
     StartRecovery(input, mapper, safety);
     progress_time_ = motion_time_ = input.time;
     best_remaining_ = std::numeric_limits<double>::infinity();
-    const BaseVelocity backoff{recovery_direction_.x() * options_.backoff_speed,
-                               recovery_direction_.y() * options_.backoff_speed, 0.0};
-    command = control::LimitVelocity(backoff, input.previous, input.dt, limits);
+    command = BackOffCommand(recovery_direction_, options_.backoff_speed, input.previous, input.dt, limits);
   }
   return finish_tick(command);
 }

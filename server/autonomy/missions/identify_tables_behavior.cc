@@ -298,9 +298,8 @@ CommandFrame IdentifyTablesBehavior::Tick(const IdentifyTickInput& input, const 
   }
   if (phase_ == Phase::kBackingOff) {
     if (input.time < backoff_until_) {
-      const BaseVelocity backoff{backoff_direction_.x() * options_.backoff_speed,
-                                 backoff_direction_.y() * options_.backoff_speed, 0.0};
-      command.base = control::LimitVelocity(backoff, input.previous, input.dt, options_.follower.limits);
+      command.base = BackOffCommand(backoff_direction_, options_.backoff_speed, input.previous, input.dt,
+                                    options_.follower.limits);
     } else {
       phase_ = Phase::kPlanning;  // another attempt, from where the base backed off to
     }
