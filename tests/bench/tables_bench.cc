@@ -15,6 +15,9 @@
 // YOUBOT_TABLES_HOUSES (e.g. "default,4") and YOUBOT_TABLES_MODES ("gps,none") narrow the
 // run for diagnosis; the full suite is the default house and seeds 1..10 in both modes.
 // YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) replaces the autonomy's defaults.
+// YOUBOT_TABLES_NOISE_SEEDS (e.g. "1,2,3") runs each house once per sensor-noise seed, to
+// see the spread of one house over noise draws; YOUBOT_TABLES_EXPLORE_ONLY=1 stops each
+// run after the exploration (its ATE rows only).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -24,6 +27,7 @@
 #include <vector>
 
 #include "server/autonomy/autonomy.h"
+#include "server/autonomy/localization/mecanum_odometry.h"
 #include "server/autonomy/perception/table_detector.h"
 #include "sim/scenario/generator.h"
 #include "sim/scenario/scenario.h"
@@ -64,6 +68,7 @@ struct HouseRun {
   double explore_ate = 0.0;      // m, RMSE
   double explore_max = 0.0;      // m
   double explore_heading = 0.0;  // rad, at the end of the exploration
+  double dead_reckoning_ate = 0.0;  // m, RMSE of the wheel odometry alone, aligned the same way
 };
 
 int KindIndex(autonomy::TableKind k) {
@@ -88,8 +93,22 @@ Eigen::Vector2d ToWorld(const Eigen::Vector3d& map_in_world, const Eigen::Vector
   return map_in_world.head<2>() + Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
 }
 
+// RMSE of `estimated` against `truth` after one rigid alignment fit on them.
+double AlignedRmse(const std::vector<Eigen::Vector2d>& estimated, const std::vector<Eigen::Vector2d>& truth,
+                   double* max_error = nullptr) {
+  const Eigen::Vector3d fit = test::AlignRigid2D(estimated, truth);
+  double sum = 0.0, worst = 0.0;
+  for (size_t k = 0; k < estimated.size(); ++k) {
+    const double e = (ToWorld(fit, estimated[k]) - truth[k]).norm();
+    sum += e * e;
+    worst = std::max(worst, e);
+  }
+  if (max_error) *max_error = worst;
+  return estimated.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(estimated.size()));
+}
+
 HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode, double explore_limit,
-                  double identify_limit) {
+                  double identify_limit, bool explore_only) {
   HouseRun r;
   std::string error;
   auto world = sim::World::Create(scenario, &error);
@@ -105,13 +124,17 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
   double identify_start = 0.0;
   std::vector<perception::TableCandidate> hough;
   std::vector<Eigen::Vector2d> estimated, truth;  // the trajectory, once per second
+  std::vector<Eigen::Vector2d> dead_reckoning;     // the wheel odometry alone, the same instants
+  autonomy::localization::MecanumOdometry odometry;
   int64_t ticks = 0;
   while (!world->diverged()) {
     const autonomy::SensorFrame& sensors = io.Tick();
     a.Observe(sensors);
+    odometry.Update(sensors.wheels);
     if (ticks++ % 20 == 0) {
       estimated.push_back(a.pose().pose.head<2>());
       truth.push_back(world->Truth().robot_pose.head<2>());
+      dead_reckoning.push_back(odometry.pose().head<2>());
     }
     if (!started) {
       a.StartExplore({});
@@ -125,14 +148,10 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
         r.explore_time = world->time();
         estimated.push_back(a.pose().pose.head<2>());
         truth.push_back(world->Truth().robot_pose.head<2>());
+        dead_reckoning.push_back(odometry.pose().head<2>());
         const Eigen::Vector3d fit = test::AlignRigid2D(estimated, truth);
-        double sum = 0.0;
-        for (size_t k = 0; k < estimated.size(); ++k) {
-          const double e = (ToWorld(fit, estimated[k]) - truth[k]).norm();
-          sum += e * e;
-          r.explore_max = std::max(r.explore_max, e);
-        }
-        r.explore_ate = std::sqrt(sum / static_cast<double>(estimated.size()));
+        r.explore_ate = AlignedRmse(estimated, truth, &r.explore_max);
+        r.dead_reckoning_ate = AlignedRmse(dead_reckoning, truth);
         r.explore_heading =
             std::abs(std::remainder(a.pose().pose.z() + fit.z() - world->Truth().robot_pose.z(), 2 * M_PI));
         const autonomy::MapView map = a.map();
@@ -143,6 +162,7 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
         grid.origin = map.origin;
         grid.cells = map.cells;
         hough = perception::DetectTableCandidates(grid);
+        if (explore_only) break;
         a.StartIdentifyTables();
         identifying = true;
         identify_start = world->time();
@@ -255,6 +275,21 @@ bool RunTables(const BenchOptions& options) {
       houses.push_back({"seed " + std::to_string(seed), sim::GenerateHouse(seed)});
     }
   }
+  const std::vector<std::string> noise_seeds = EnvList("YOUBOT_TABLES_NOISE_SEEDS", {});
+  if (!noise_seeds.empty()) {
+    std::vector<House> draws;
+    for (const House& h : houses) {
+      for (const std::string& n : noise_seeds) {
+        House d = h;
+        d.scenario.noise.seed = static_cast<uint32_t>(std::strtoul(n.c_str(), nullptr, 10));
+        d.name += " noise seed " + n;
+        draws.push_back(std::move(d));
+      }
+    }
+    houses = std::move(draws);
+  }
+  const char* explore_only_env = std::getenv("YOUBOT_TABLES_EXPLORE_ONLY");
+  const bool explore_only = explore_only_env && std::string(explore_only_env) == "1";
   struct Mode {
     std::string name;
     autonomy::LocalizationMode autonomy;
@@ -270,12 +305,12 @@ bool RunTables(const BenchOptions& options) {
   for (const Mode& mode : modes) {
     int confusion[3][4] = {};
     std::vector<double> center, raw_center, radius, hough, per_table, pose_error, walls, explore_ate, explore_max,
-        explore_heading;
+        explore_heading, dead_reckoning_ate;
     int found = 0, total = 0, right = 0, hough_found = 0, within = 0;
     for (const House& h : houses) {
       sim::Scenario scenario = h.scenario;
       scenario.localization = mode.sim;
-      const HouseRun r = RunHouse(scenario, mode.autonomy, 480.0, 900.0);
+      const HouseRun r = RunHouse(scenario, mode.autonomy, 480.0, 900.0, explore_only);
       int house_found = 0, house_right = 0;
       double house_center = 0.0, house_radius = 0.0;
       for (const TableScore& s : r.tables) {
@@ -303,16 +338,18 @@ bool RunTables(const BenchOptions& options) {
         explore_ate.push_back(r.explore_ate);
         explore_max.push_back(r.explore_max);
         explore_heading.push_back(r.explore_heading);
+        dead_reckoning_ate.push_back(r.dead_reckoning_ate);
       }
       walls.push_back(r.wall);
       std::fprintf(stderr,
                    "tables bench %s: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found, "
                    "%d right, centre error max %.1f mm, radius error max %.1f mm, final position error %.1f mm "
-                   "(%.0f s wall); exploration: aligned ATE %.2f cm, max %.2f cm, final heading %.2f deg\n",
+                   "(%.0f s wall); exploration: aligned ATE %.2f cm, max %.2f cm, final heading %.2f deg "
+                   "(dead reckoning alone %.2f cm)\n",
                    mode.name.c_str(), h.name.c_str(), r.explored, r.explore_time, r.identified, r.identify_time,
                    house_found, r.tables.size(), house_right, 1e3 * house_center, 1e3 * house_radius,
                    1e3 * r.position_error, r.wall, 100 * r.explore_ate, 100 * r.explore_max,
-                   r.explore_heading * 180 / M_PI);
+                   r.explore_heading * 180 / M_PI, 100 * r.dead_reckoning_ate);
       ok = ok && r.explored;
     }
     const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
@@ -330,8 +367,10 @@ bool RunTables(const BenchOptions& options) {
     table.Add("final position error p50", 1e3 * Quantile(pose_error, 0.5), "mm");
     table.Add("final position error max", 1e3 * max_of(pose_error), "mm");
     if (mode.autonomy != autonomy::LocalizationMode::kGpsAlways) {
-      table.Add("exploration aligned ATE p50", 100 * Quantile(explore_ate, 0.5), "cm");
-      table.Add("exploration aligned ATE max", 100 * max_of(explore_ate), "cm");
+      table.Add("exploration aligned ATE p50", 100 * Quantile(explore_ate, 0.5), "cm", "dead reckoning alone",
+                100 * Quantile(dead_reckoning_ate, 0.5));
+      table.Add("exploration aligned ATE max", 100 * max_of(explore_ate), "cm", "dead reckoning alone",
+                100 * max_of(dead_reckoning_ate));
       table.Add("exploration max error, worst house", 100 * max_of(explore_max), "cm");
       table.Add("exploration final heading error, worst house", max_of(explore_heading) * 180 / M_PI, "deg");
     }

@@ -16,32 +16,34 @@ Eigen::Vector3d ToVector(const slam::Rigid2d& r) { return r.ToVector(); }
 }  // namespace
 
 nlohmann::json RobotSlamDefaults() {
-  // 5 m Hokuyo at 20 Hz on a slow base: a node every 0.2 m or 3 deg; no online
-  // correlative search: the refinement starts from, and is pulled towards, the odometry
-  // prediction with weights 100 / 20 (1/m, 1/rad), because the robot's wheel odometry
-  // (0.03-0.06 % per metre, localization/README.md) drifts less between scans than local
-  // matching does (measured on the real sim, NONE, default house and seeds 1-5: aligned
-  // ATE 2.6 cm mean against 4.2 cm with the correlative search and a soft prior of
-  // 10 / 5; slam/README.md); submaps of 60 nodes; two
-  // loop-closure searches per node (one loses closures: 2 cm ATE instead of 1 cm),
-  // within +-0.2 rad (heading drifts far less between revisits; a third of the cost of
-  // +-30 deg, the same closures); loop closures weighted 20 / 40 (1/m, 1/rad) instead of
-  // 50 / 100: stiffer closures fought local SLAM on the 15 x 15 m house with 3x slip
-  // (ATE 9.7 cm, growing) where these keep it bounded (2.4 cm). The searches of the newest
-  // node go first: the queue grows to thousands of searches over an exploration, and in
-  // FIFO order the current pose waited minutes for its closures (tables bench, NONE, 11
-  // houses: exploration ATE max 6.12 cm and 2 houses over a bar, table centres within 5 cm
-  // 24 of 33, in FIFO order; 3.74 cm, none over, 31 of 33 newest first; slam/README.md).
+  // 5 m Hokuyo at 20 Hz on a slow base: a node every 0.2 m or 3 deg. The odometry is
+  // weighted by its calibration (localization/README.md: 0.03-0.06 % per metre, heading
+  // 0.3 mrad per metre driven and 0.01 % per radian turned): between two nodes (0.2 m or
+  // 0.05 rad) that is about 0.1 mm and 0.1 mrad, so both the local refinement's prior on
+  // the odometry prediction (no online correlative search) and the pose graph's odometry
+  // edges get 1 / sigma = 10000 (1/m, 1/rad); scan matching then corrects only what the
+  // wheels get wrong beyond that (slip, a push). Measured in process (tables bench,
+  // NONE, default house and seeds 1-5, two sensor-noise draws each, exploration aligned
+  // ATE): mean 0.90 cm, worst 1.44 cm, against 2.24 / 5.09 cm with the earlier 100 / 20
+  // prior and 10 / 20 edges, and 0.79 cm for the wheel odometry alone on the same runs
+  // (slam/README.md, "Weighting the odometry by its calibration"). Submaps of 60 nodes;
+  // two loop-closure searches per node (one loses closures), within +-0.2 rad (heading
+  // drifts far less between revisits; a third of the cost of +-30 deg, the same
+  // closures); loop closures weighted 20 / 40 (1/m, 1/rad): stiffer closures fought local
+  // SLAM on the 15 x 15 m house with 3x slip. The searches of the newest node go first: the
+  // queue grows to thousands of searches over an exploration, and in FIFO order the
+  // current pose waited minutes for its closures.
   return nlohmann::json::parse(R"({
     "local": {
       "motion_filter": {"max_distance_meters": 0.2, "max_angle_radians": 0.05, "max_time_seconds": 5.0},
       "use_online_correlative_scan_matching": false,
       "real_time_correlative_scan_matcher": {"linear_search_window": 0.1, "angular_search_window": 0.1},
-      "gauss_newton_scan_matcher": {"translation_weight": 100.0, "rotation_weight": 20.0},
+      "gauss_newton_scan_matcher": {"translation_weight": 10000.0, "rotation_weight": 10000.0},
       "submaps": {"num_range_data": 60}
     },
     "pose_graph": {"optimize_every_n_nodes": 60, "min_nodes_between_optimizations": 20,
                    "max_searches_per_node": 2, "new_node_searches_first": true,
+                   "odometry_translation_weight": 10000.0, "odometry_rotation_weight": 10000.0,
                    "loop_closure_translation_weight": 20.0, "loop_closure_rotation_weight": 40.0,
                    "constraint_builder": {"fast_correlative_scan_matcher": {"angular_search_window": 0.2}}}
   })");

@@ -79,12 +79,14 @@ struct SlamExplorationResult {
 
 // SlippingEncoders are far worse than the robot's (per-wheel scale errors up to 1.2 % and
 // 1 % noise per tick, against 0.03-0.06 % per metre), so local matching here keeps the
-// online correlative search and a soft prior towards the prediction (10 / 5), where the
-// robot's defaults trust its odometry (100 / 20, no search). `options_json` goes over this.
+// online correlative search, a soft prior towards the prediction (10 / 5) and soft
+// odometry edges in the pose graph (10 / 20), where the robot's defaults weight its
+// odometry by its calibration (10000, no search). `options_json` goes over this.
 inline nlohmann::json SlippingEncoderSlamOptions() {
-  return nlohmann::json::parse(R"({"slam": {"slam": {"local": {
-      "use_online_correlative_scan_matching": true,
-      "gauss_newton_scan_matcher": {"translation_weight": 10.0, "rotation_weight": 5.0}}}}})");
+  return nlohmann::json::parse(R"({"slam": {"slam": {
+      "local": {"use_online_correlative_scan_matching": true,
+                "gauss_newton_scan_matcher": {"translation_weight": 10.0, "rotation_weight": 5.0}},
+      "pose_graph": {"odometry_translation_weight": 10.0, "odometry_rotation_weight": 20.0}}}})");
 }
 
 inline SlamExplorationResult RunSlamExploration(const WorldLayout& layout, LocalizationMode mode,
