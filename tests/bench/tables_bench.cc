@@ -2,18 +2,22 @@
 // default house and on generated houses (fixed seeds), scored against the scenario's tables.
 // Beside each detection figure, the same-run baseline is the map-only estimate: the best
 // Hough candidate of the explored map near each true table (no depth sensor).
-// Both GPS_ALWAYS and NONE (SLAM from wheel encoders and lidar). Scoring frame: in
-// GPS_ALWAYS the map frame is placed in the world where the GPS puts it. In NONE the tables
+// Modes GPS_ALWAYS, GPS_PERIODIC and NONE (SLAM from wheel encoders and lidar). Scoring
+// frame: in GPS_ALWAYS the map frame is placed in the world where the GPS puts it. In
+// GPS_PERIODIC and NONE the tables
 // are scored as issue 4 defines the comparison: one rigid transform (Horn/Umeyama 2D,
 // tests/unit/localization/rigid_alignment_2d.h) is fit on the robot's trajectory (the
 // estimate in the map frame beside the true pose, once per second of sim time over the
 // whole run; the tables play no part in the fit) and the table centres go into the world
 // through it. The centre error through the map frame placed at the robot's true start pose
 // (no extra alignment) is a secondary row. Beside it, the robot's position error at the end
-// of the mission, after the same alignment.
+// of the mission, after the same alignment. In GPS_PERIODIC and NONE the exploration is
+// also scored alone (issue 4's aligned ATE, max and final heading) beside the wheel
+// odometry alone (dead reckoning from the same encoder readings, aligned the same way).
 //
-// YOUBOT_TABLES_HOUSES (e.g. "default,4") and YOUBOT_TABLES_MODES ("gps,none") narrow the
-// run for diagnosis; the full suite is the default house and seeds 1..10 in both modes.
+// YOUBOT_TABLES_HOUSES (e.g. "default,4") and YOUBOT_TABLES_MODES ("gps,periodic,none")
+// narrow the run for diagnosis; the full suite is the default house and seeds 1..10 in
+// the three modes.
 // YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) replaces the autonomy's defaults.
 // YOUBOT_TABLES_NOISE_SEEDS (e.g. "1,2,3") runs each house once per sensor-noise seed, to
 // see the spread of one house over noise draws; YOUBOT_TABLES_EXPLORE_ONLY=1 stops each
@@ -296,8 +300,11 @@ bool RunTables(const BenchOptions& options) {
     sim::LocalizationMode sim;
   };
   std::vector<Mode> modes;
-  for (const std::string& m : EnvList("YOUBOT_TABLES_MODES", {"gps", "none"})) {
+  for (const std::string& m : EnvList("YOUBOT_TABLES_MODES", {"gps", "periodic", "none"})) {
     if (m == "gps") modes.push_back({"GPS_ALWAYS", autonomy::LocalizationMode::kGpsAlways, sim::LocalizationMode::kGpsAlways});
+    if (m == "periodic") {
+      modes.push_back({"GPS_PERIODIC", autonomy::LocalizationMode::kGpsPeriodic, sim::LocalizationMode::kGpsPeriodic});
+    }
     if (m == "none") modes.push_back({"NONE", autonomy::LocalizationMode::kNone, sim::LocalizationMode::kNone});
   }
 

@@ -27,6 +27,11 @@ endforeach()
 # test_transfer: the whole chain on the default house takes long at --speed 0; while the
 # server has no transfer behaviour built in, its transfer scoring is skipped with the
 # reason, and ctest reports the entry as skipped (not passed).
+# test_identify_tables: 14 houses, explore then identify each (about 2.5 minutes idle).
+if(TEST e2e_test_identify_tables)
+  set_tests_properties(e2e_test_identify_tables PROPERTIES TIMEOUT 1800)
+endif()
+
 if(TEST e2e_test_transfer)
   set_tests_properties(e2e_test_transfer PROPERTIES
     TIMEOUT 3600

@@ -13,10 +13,12 @@ of the same instant), ONE rigid transform is fit on those trajectory samples (Ho
 into the world through it. The centre error through the reported map frame, no extra
 alignment, is printed beside it.
 
-The houses run here fit in about 4 minutes of wall time on a loaded 2-core machine
-(measured: 45 to 62 s per house in GPS_ALWAYS, 80 to 97 s in NONE); the tables bench
-(tests/bench, suite tables) runs the default house and seeds 1..10 in both modes.
-YOUBOT_E2E_TABLES_HOUSES overrides the GPS_ALWAYS list, e.g. "GPS_ALWAYS:default,NONE:4".
+Registered: NONE on the default house and seeds 1..10 (issue 5's set; the mode whose
+centres depend on the SLAM estimate), GPS_ALWAYS on the default house and seeds 2 and 4
+(centre errors of 0.1 mm: the GPS places them). Measured: 6 to 14 s of wall time per
+house on an idle 2-core machine. The tables bench (tests/bench, suite tables) runs the
+default house and seeds 1..10 in both modes in process. YOUBOT_E2E_TABLES_HOUSES
+replaces the list of test_registered_houses, e.g. "GPS_ALWAYS:default,NONE:4".
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ from youbot_client import Client, common_pb2, mission_pb2
 SUCCEEDED = mission_pb2.SUCCEEDED
 
 # (mode, seed or None for the default house).
-HOUSES = (("GPS_ALWAYS", None), ("GPS_ALWAYS", 2), ("GPS_ALWAYS", 4))
+HOUSES = (("GPS_ALWAYS", None), ("GPS_ALWAYS", 2), ("GPS_ALWAYS", 4)) + tuple(("NONE", s) for s in range(1, 11))
 SLAM_HOUSE = ("NONE", None)
 CENTRE_TOLERANCE = 0.05   # m
 RADIUS_TOLERANCE = 0.02   # m
@@ -136,7 +138,7 @@ class IdentifyTablesE2E(unittest.TestCase):
             cls._slam_result = self.identify_and_score(*SLAM_HOUSE)
         return cls._slam_result
 
-    def test_gps_always_houses(self):
+    def test_registered_houses(self):
         for mode, seed in houses_from_env():
             with self.subTest(mode=mode, seed=seed):
                 line, failures = self.identify_and_score(mode, seed)
@@ -146,13 +148,7 @@ class IdentifyTablesE2E(unittest.TestCase):
         line, failures = self.slam_house()
         self.assertEqual([f for f in failures if "centre error" not in f], [], line)
 
-    @unittest.expectedFailure
     def test_none_centres_within_5cm(self):
-        # Measured after the trajectory alignment, with the loop-closure searches of the
-        # newest node first and the tables moving with their pose-graph nodes: 39.3 / 3.0 /
-        # 87.9 mm on the default house (the robot 81 mm off at the end). The tables bench
-        # (NONE, in process, default and seeds 1-10) has 31 of 33 within the bars, centre
-        # p50 13.8 mm, max 80 mm; through the server the routes differ from in process.
         line, failures = self.slam_house()
         self.assertEqual(failures, [], line)
 

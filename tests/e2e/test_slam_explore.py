@@ -15,12 +15,12 @@ figure.
 
 Bars (issue 4): the mission succeeds, coverage >= 98 % of the reachable free area, zero
 contacts, aligned ATE RMSE <= 5 cm, max <= 15 cm, final heading <= 1 deg. They are gated
-on the houses in GATED (NONE on seed 2, GPS_PERIODIC on seeds 1 and 2), where they held
-with margin in the measured runs (server/autonomy/slam/README.md); on the other houses
-(the NONE default house among them: 5.02 cm, max 10.0 cm, 0.03 deg in the last run of the
-current defaults, on the bar) each run prints whether it met them
-(`issue bars: met` / `missed: ...`) and gates only a regression guard a broken estimator
-fails by far (aligned ATE RMSE <= 8 cm, max <= 25 cm, final heading <= 2 deg). With the
+on the registered houses (GATED: NONE on the default house and seed 2, GPS_PERIODIC on
+seeds 1 and 2), where they held with margin in the measured runs
+(server/autonomy/slam/README.md); on houses given by the environment each run prints
+whether it met them (`issue bars: met` / `missed: ...`) and gates only a regression
+guard a broken estimator fails by far (aligned ATE RMSE <= 8 cm, max <= 25 cm, final
+heading <= 2 deg). With the
 wheel slip raised 3x (0.03), NONE on the default house must complete with aligned ATE
 RMSE <= 10 cm.
 
@@ -52,10 +52,10 @@ PERIODIC_HOUSES = houses("YOUBOT_E2E_SLAM_PERIODIC", "1,2")
 # 3x-slip runs as MODE:house items.
 SLIP_RUNS = tuple((item.partition(":")[0].strip(), houses("-", item.partition(":")[2] or "default")[0])
                   for item in os.environ.get("YOUBOT_E2E_SLAM_SLIP", "NONE:default").split(",") if item.strip())
-# (mode, house) where issue 4's bars are gated; elsewhere they are recorded.
-# With the loop-closure searches of the newest node first, NONE seed 2 gave 2.02 cm, max
-# 3.8 cm, 0.43 deg; the default house 5.02 cm, max 10.0 cm, 0.03 deg: recorded, not gated.
-GATED = {("NONE", 2), ("GPS_PERIODIC", 1), ("GPS_PERIODIC", 2)}
+# (mode, house) where issue 4's bars are gated; elsewhere they are recorded. With the
+# odometry weighted by its calibration: NONE default 1.28 cm, max 3.3 cm, 0.04 deg; seed 2
+# 1.18 cm, max 3.0 cm, 0.10 deg; GPS_PERIODIC seeds 1 and 2 0.22 and 0.19 cm.
+GATED = {("NONE", None), ("NONE", 2), ("GPS_PERIODIC", 1), ("GPS_PERIODIC", 2)}
 MIN_COVERAGE = 0.98
 MAX_ATE_RMSE = 0.05     # m, issue 4's bars, after one rigid alignment
 MAX_ERROR = 0.15        # m
