@@ -312,7 +312,7 @@ bool RunTables(const BenchOptions& options) {
   for (const Mode& mode : modes) {
     int confusion[3][4] = {};
     std::vector<double> center, raw_center, radius, hough, per_table, pose_error, walls, explore_ate, explore_max,
-        explore_heading, dead_reckoning_ate;
+        explore_heading, dead_reckoning_ate, real_time_factor;
     int found = 0, total = 0, right = 0, hough_found = 0, within = 0;
     for (const House& h : houses) {
       sim::Scenario scenario = h.scenario;
@@ -348,6 +348,7 @@ bool RunTables(const BenchOptions& options) {
         dead_reckoning_ate.push_back(r.dead_reckoning_ate);
       }
       walls.push_back(r.wall);
+      if (r.wall > 0.0) real_time_factor.push_back((r.explore_time + r.identify_time) / r.wall);
       std::fprintf(stderr,
                    "tables bench %s: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found, "
                    "%d right, centre error max %.1f mm, radius error max %.1f mm, final position error %.1f mm "
@@ -382,6 +383,8 @@ bool RunTables(const BenchOptions& options) {
       table.Add("exploration final heading error, worst house", max_of(explore_heading) * 180 / M_PI, "deg");
     }
     table.Add("wall time per house p50", Quantile(walls, 0.5), "s");
+    table.Add("real-time factor p50 (MuJoCo and the autonomy, one thread)", Quantile(real_time_factor, 0.5), "x");
+    table.Add("real-time factor min", Quantile(real_time_factor, 0.0), "x");
     table.Print();
     std::printf("Classification confusion, %s (rows truth, columns predicted empty/easy/hard/not found)\n",
                 mode.name.c_str());
