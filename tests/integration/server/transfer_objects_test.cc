@@ -4,8 +4,10 @@
 // transfer from the easy table, checked against ground truth for its wiring: the result
 // lists each object of the easy table, its "moved" count equals the objects standing on
 // the target (tilt < 10 deg), each object not moved has a reason, none is on the floor.
-// Then a transfer from the hard table cancelled mid-grasp goes CANCELING while the arm is
-// made safe, then CANCELED.
+// Then a transfer back, from the target table (the objects just moved stand apart there)
+// to the easy one by their ids, cancelled at its first grasp attempt, goes CANCELING while
+// the arm is made safe, then CANCELED. (It was a transfer from the hard table, whose
+// packed objects the behaviour often refuses before any grasp, so the step was skipped.)
 #include <cmath>
 #include <cstdio>
 
@@ -125,12 +127,14 @@ TEST_F(ServerTest, TransferObjectsFromTheEasyTableOnTheDefaultHouse) {
   EXPECT_EQ(static_cast<uint32_t>(on_target), done.transfer_objects().moved());
   std::printf("transfer: %d of %d easy-table objects standing on the target\n", on_target, on_easy);
 
-  // Cancel mid-transfer (from the hard table, once the arm works): CANCELING while the arm
-  // is made safe, with the base at rest, then CANCELED; nothing falls.
-  v1::TransferObjectsRequest hard;
-  hard.set_source_kind(v1::HARD);
+  // Cancel mid-transfer: CANCELING while the arm is made safe, with the base at rest, then
+  // CANCELED; nothing falls.
+  if (on_target == 0) GTEST_SKIP() << "nothing reached the target table to transfer back";
+  v1::TransferObjectsRequest back;
+  back.set_source_table_id(empty);
+  back.set_target_table_id(easy);
   auto c3 = Ctx();
-  ASSERT_TRUE(mission_->TransferObjects(c3.get(), hard, &m).ok());
+  ASSERT_TRUE(mission_->TransferObjects(c3.get(), back, &m).ok());
   v1::Mission now;
   const bool grasping = WaitFor([&] {
     v1::GetMissionRequest get;
@@ -140,12 +144,9 @@ TEST_F(ServerTest, TransferObjectsFromTheEasyTableOnTheDefaultHouse) {
            (IsTerminalState(now.state()) || now.progress().attempts() > 0);
   }, 900s);
   ASSERT_TRUE(grasping) << "phase " << now.phase();
-  if (now.state() != v1::RUNNING) {
-    // Measured: the hard table of the default house has nothing the behaviour can grasp yet.
-    GTEST_SKIP() << "the transfer from the hard table ended " << v1::MissionState_Name(now.state())
-                 << " before a grasp attempt (" << now.transfer_objects().moved() << " moved, "
-                 << now.transfer_objects().failed() << " failed); no arm motion to cancel";
-  }
+  ASSERT_EQ(now.state(), v1::RUNNING) << "the transfer back ended before a grasp attempt ("
+                                      << now.transfer_objects().moved() << " moved, "
+                                      << now.transfer_objects().failed() << " failed): " << now.error();
   v1::CancelMissionRequest cancel;
   cancel.set_id(m.id());
   v1::Mission canceling;
