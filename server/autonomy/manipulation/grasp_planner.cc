@@ -433,6 +433,33 @@ PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot
                                options, "no orientation");
 }
 
+void AddObjectBoxes(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                    const Eigen::Vector3d& base_pose, double half_width, double margin, ArmWorld* world) {
+  for (const ObjectEstimate& o : objects) {
+    const bool lying = o.posture == ObjectPosture::kLying;
+    const double h = o.height > 0 ? o.height : 2 * half_width;
+    const double along = lying ? std::max(o.length / 2, half_width) : half_width;
+    const Eigen::Vector3d c = MapToBase(base_pose, o.center);
+    world->boxes.push_back({"other object",
+                            {c.x(), c.y(), table.height + h / 2},
+                            {along + margin, half_width + margin, h / 2 + margin},
+                            o.yaw - base_pose.z()});
+  }
+}
+
+bool GraspClearsWorld(const GraspPlan& grasp, const ArmWorld& world, const ArmMotionPlanner& planner) {
+  if (planner.Collision(grasp.q_pre, world)) return false;
+  for (const JointVector& q : grasp.approach.points) {
+    if (planner.Collision(q, world)) return false;
+  }
+  ArmWorld lifting = world;
+  lifting.tables.clear();
+  for (const JointVector& q : grasp.lifting.points) {
+    if (planner.Collision(q, lifting, grasp.held)) return false;
+  }
+  return true;
+}
+
 std::vector<ObjectChoice> RankObjects(std::span<const ObjectEstimate> objects, const TableEstimate& table,
                                       const ArmMotionPlanner& planner, const JointVector& current,
                                       double min_clearance, const GraspOptions& options, const DockOptions& dock) {
@@ -445,12 +472,25 @@ std::vector<ObjectChoice> RankObjects(std::span<const ObjectEstimate> objects, c
     }
     c.bearing = DockBearing(table, objects[i], dock);
     c.dock = DockPose(table, c.bearing, planner.kinematics().geometry(), dock);
-    if (c.clearance < min_clearance) {
-      c.reason = "too close to a neighbour for the fingers";
-    } else {
-      c.plan = PlanGrasp(objects[i], c.dock, table, planner, current, options);
-      c.graspable = c.plan.ok;
-      if (!c.plan.ok) c.reason = c.plan.reason;
+    c.plan = PlanGrasp(objects[i], c.dock, table, planner, current, options);
+    if (c.plan.ok && c.clearance < min_clearance) {
+      std::vector<ObjectEstimate> others;
+      for (size_t j = 0; j < objects.size(); ++j) {
+        if (j != i) others.push_back(objects[j]);
+      }
+      ArmWorld world;
+      world.robot = RobotBody();
+      world.tables.push_back(
+          {MapToBase(c.dock, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
+      AddObjectBoxes(others, table, c.dock, options.base_size / 2, options.neighbour_margin, &world);
+      if (!GraspClearsWorld(c.plan, world, planner)) {
+        c.plan.ok = false;
+        c.plan.reason = "the arm would hit another object";
+      }
+    }
+    c.graspable = c.plan.ok;
+    if (!c.plan.ok) {
+      c.reason = c.clearance < min_clearance ? "too close to a neighbour for the fingers" : c.plan.reason;
     }
     out.push_back(std::move(c));
   }

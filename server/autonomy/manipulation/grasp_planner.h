@@ -103,6 +103,9 @@ struct GraspOptions {
   double place_clearance = 0.003;   // m, object bottom above the table when released
   double limit_margin = 0.02;       // rad kept from the joint limits in grasp and place poses
   bool allow_flip = false;          // grasp with the arm leaning back over its own axis
+  // m the other objects' boxes are inflated by when a grasp must pass between them
+  // (RankObjects, for an object less than min_clearance from a neighbour)
+  double neighbour_margin = 0.01;
 };
 
 // The IK options of grasp and place poses; `holding` drops the roll symmetry (a half turn
@@ -156,10 +159,24 @@ PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot
                              const TableEstimate& table, const ArmMotionPlanner& planner,
                              const JointVector& current, const GraspOptions& options = {});
 
+// The other objects on a table as boxes in the arm's world at `base_pose`: standing ones
+// their footprint up to their height, lying ones `length` along their axis, each inflated
+// by `margin`.
+void AddObjectBoxes(std::span<const perception::ObjectEstimate> objects, const TableEstimate& table,
+                    const Eigen::Vector3d& base_pose, double half_width, double margin, ArmWorld* world);
+
+// True when the grasp's pre-grasp and approach keep the arm (the open pads included) clear
+// of `world`, and its lift keeps the arm and the held object clear of `world`'s boxes (not
+// of the table the object leaves).
+bool GraspClearsWorld(const GraspPlan& grasp, const ArmWorld& world, const ArmMotionPlanner& planner);
+
 // The next object to pick: every estimate on the source table with its free space (the
 // smallest footprint gap to a neighbour, perception::FootprintGap) and a grasp planned from
-// its dock pose. Graspable ones (a plan, and at least min_clearance free for the open pads)
-// come first, the most free first; the others follow with the reason.
+// its dock pose. Graspable: a plan, and either at least min_clearance free all round for
+// the open pads, or, nearer a neighbour than that, a plan whose pre-grasp, approach and
+// lift clear every neighbour's box (AddObjectBoxes, inflated by neighbour_margin): the pads
+// close along one direction, so a neighbour beside the other faces does not stop them.
+// Graspable ones come first, the most free first; the others follow with the reason.
 struct ObjectChoice {
   int index = -1;                 // into the estimates given
   bool graspable = false;

@@ -372,20 +372,6 @@ NudgePlan ChooseNudge(const ObjectEstimate& object, std::span<const ObjectEstima
   });
 }
 
-void AddObjectBoxes(std::span<const ObjectEstimate> objects, const TableEstimate& table,
-                    const Eigen::Vector3d& base_pose, double half_width, double margin, ArmWorld* world) {
-  for (const ObjectEstimate& o : objects) {
-    const bool lying = o.posture == ObjectPosture::kLying;
-    const double h = o.height > 0 ? o.height : 2 * half_width;
-    const double along = lying ? std::max(o.length / 2, half_width) : half_width;
-    const Eigen::Vector3d c = MapToBase(base_pose, o.center);
-    world->boxes.push_back({"other object",
-                            {c.x(), c.y(), table.height + h / 2},
-                            {along + margin, half_width + margin, h / 2 + margin},
-                            o.yaw - base_pose.z()});
-  }
-}
-
 FrontGrasp ChooseFrontGrasp(const ObjectEstimate& object, std::span<const ObjectEstimate> others,
                             const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                             const NudgeOptions& options, const GraspOptions& grasp) {
@@ -407,13 +393,7 @@ FrontGrasp ChooseFrontGrasp(const ObjectEstimate& object, std::span<const Object
     world.tables.push_back(
         {MapToBase(base, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
     AddObjectBoxes(others, table, base, options.object_half, options.object_margin, &world);
-    bool clear = !planner.Collision(g.q_pre, world);
-    for (const JointVector& q : g.approach.points) clear = clear && !planner.Collision(q, world);
-    // The held object against the others (not the table it leaves).
-    ArmWorld lifting_world = world;
-    lifting_world.tables.clear();
-    for (const JointVector& q : g.lifting.points) clear = clear && !planner.Collision(q, lifting_world, g.held);
-    if (!clear) {
+    if (!GraspClearsWorld(g, world, planner)) {
       if (i == 0) out.reason = "the arm would hit another object";
       continue;
     }

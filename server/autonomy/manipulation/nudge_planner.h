@@ -148,12 +148,6 @@ FrontGrasp ChooseFrontGrasp(const perception::ObjectEstimate& object,
                             const ArmMotionPlanner& planner, const JointVector& current,
                             const NudgeOptions& options = {}, const GraspOptions& grasp = {});
 
-// The other objects on a table as boxes in the arm's world at `base_pose`: standing ones
-// their footprint up to their height, lying ones `length` along their axis, each inflated
-// by `margin`.
-void AddObjectBoxes(std::span<const perception::ObjectEstimate> objects, const TableEstimate& table,
-                    const Eigen::Vector3d& base_pose, double half_width, double margin, ArmWorld* world);
-
 // Push: a closed-gripper j1 sweep that slides one object of a packed cluster out of it.
 // Where PlanNudge cages the object between the open pads (every neighbour 4 cm from its
 // path), the push needs room on one side only:

@@ -528,8 +528,20 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
       for (size_t i = 0; i < objects.size(); ++i) {
         if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
       }
-      to_pre = planner_.JointMove(joints, g.q_pre, WorldAt(input.pose, source_, others));
-      if (!to_pre.ok) g.reason = "no arm move to the pre-grasp: " + to_pre.error;
+      if (choice->clearance < options_.min_clearance) {
+        // Packed in: the grasp from the pose reached must pass between the neighbours too.
+        manipulation::ArmWorld world = WorldAt(input.pose, source_);
+        manipulation::AddObjectBoxes(others, source_, input.pose, options_.grasp.base_size / 2,
+                                     options_.grasp.neighbour_margin, &world);
+        if (!manipulation::GraspClearsWorld(g, world, planner_)) {
+          g.ok = false;
+          g.reason = "the arm would hit another object";
+        }
+      }
+      if (g.ok) {
+        to_pre = planner_.JointMove(joints, g.q_pre, WorldAt(input.pose, source_, others));
+        if (!to_pre.ok) g.reason = "no arm move to the pre-grasp: " + to_pre.error;
+      }
     }
     ++attempts_;
     progress_.attempts = attempts_;

@@ -301,6 +301,33 @@ TEST(GraspPlanner, RanksTheMostFreeGraspableObjectFirst) {
   EXPECT_LT((r[0].dock - DockPose(kTable, r[0].bearing)).norm(), 1e-12);
 }
 
+// Nearer a neighbour than min_clearance (3 cm), an object is still graspable when the
+// grasp passes the neighbour: the fully open pads stand beside the object across the arm
+// plane, so a neighbour 25 mm beyond it (farther from the robot, along the arm plane)
+// leaves them room, one 25 mm beside it across the plane does not.
+TEST(GraspPlanner, AnObjectNearANeighbourIsGraspableWhenTheGraspPassesIt) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const double diameter = 0.05, gap = 0.025;
+  const Eigen::Vector2d at = OnRay(0.0, 0.26);  // the arm plane runs along the ray; the robot is at +x
+  for (const bool beyond : {true, false}) {
+    const Eigen::Vector2d offset =
+        beyond ? Eigen::Vector2d(-(diameter + gap), 0.0) : Eigen::Vector2d(0.0, diameter + gap);
+    const std::vector<ObjectEstimate> objects = {Standing(at, 0.08, ObjectShape::kCylinder, 0.0),
+                                                 Standing(at + offset, 0.08, ObjectShape::kCylinder, 0.0)};
+    const std::vector<ObjectChoice> r = RankObjects(objects, kTable, planner, {0, 0, 0, 0, 0});
+    const auto it = std::find_if(r.begin(), r.end(), [](const ObjectChoice& c) { return c.index == 0; });
+    ASSERT_NE(it, r.end());
+    EXPECT_NEAR(it->clearance, gap, 1e-3);
+    if (beyond) {
+      EXPECT_TRUE(it->graspable) << it->reason << " / " << it->plan.reason;
+    } else {
+      EXPECT_FALSE(it->graspable);
+      EXPECT_NE(it->reason.find("too close"), std::string::npos) << it->reason;
+    }
+  }
+}
+
 TEST(Placement, CandidatesAreSpacedAndOnTheTable) {
   const PlacementOptions o;
   const std::vector<Eigen::Vector2d> c = PlacementCandidates(kTable, o);
