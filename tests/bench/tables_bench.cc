@@ -73,6 +73,9 @@ struct HouseRun {
   double explore_max = 0.0;      // m
   double explore_heading = 0.0;  // rad, at the end of the exploration
   double dead_reckoning_ate = 0.0;  // m, RMSE of the wheel odometry alone, aligned the same way
+  // Once per second: the position error through the map frame (no alignment) over the
+  // reported position sigma (sqrt of the covariance's x entry).
+  std::vector<double> error_over_sigma;
 };
 
 int KindIndex(autonomy::TableKind k) {
@@ -139,6 +142,9 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
       estimated.push_back(a.pose().pose.head<2>());
       truth.push_back(world->Truth().robot_pose.head<2>());
       dead_reckoning.push_back(odometry.pose().head<2>());
+      const Eigen::Vector3d frame = a.map_in_world().value_or(scenario.robot_start);
+      const double sigma = std::sqrt(std::max(a.pose().covariance(0, 0), 1e-12));
+      r.error_over_sigma.push_back((ToWorld(frame, estimated.back()) - truth.back()).norm() / sigma);
     }
     if (!started) {
       a.StartExplore({});
@@ -312,7 +318,7 @@ bool RunTables(const BenchOptions& options) {
   for (const Mode& mode : modes) {
     int confusion[3][4] = {};
     std::vector<double> center, raw_center, radius, hough, per_table, pose_error, walls, explore_ate, explore_max,
-        explore_heading, dead_reckoning_ate, real_time_factor;
+        explore_heading, dead_reckoning_ate, real_time_factor, error_over_sigma;
     int found = 0, total = 0, right = 0, hough_found = 0, within = 0;
     for (const House& h : houses) {
       sim::Scenario scenario = h.scenario;
@@ -348,6 +354,7 @@ bool RunTables(const BenchOptions& options) {
         dead_reckoning_ate.push_back(r.dead_reckoning_ate);
       }
       walls.push_back(r.wall);
+      error_over_sigma.insert(error_over_sigma.end(), r.error_over_sigma.begin(), r.error_over_sigma.end());
       if (r.wall > 0.0) real_time_factor.push_back((r.explore_time + r.identify_time) / r.wall);
       std::fprintf(stderr,
                    "tables bench %s: %s: explored %d at %.0f s, identified %d in %.0f s, %d/%zu tables found, "
@@ -381,6 +388,9 @@ bool RunTables(const BenchOptions& options) {
                 100 * max_of(dead_reckoning_ate));
       table.Add("exploration max error, worst house", 100 * max_of(explore_max), "cm");
       table.Add("exploration final heading error, worst house", max_of(explore_heading) * 180 / M_PI, "deg");
+      // A consistent sigma puts 95 % of the 2D errors within 2.45 sigma.
+      table.Add("position error over the reported sigma p50", Quantile(error_over_sigma, 0.5), "");
+      table.Add("position error over the reported sigma p95", Quantile(error_over_sigma, 0.95), "");
     }
     table.Add("wall time per house p50", Quantile(walls, 0.5), "s");
     table.Add("real-time factor p50 (MuJoCo and the autonomy, one thread)", Quantile(real_time_factor, 0.5), "x");

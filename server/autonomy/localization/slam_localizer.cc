@@ -117,7 +117,9 @@ void SlamLocalizer::Update(const SensorFrame& sensors, const Eigen::Vector3d& od
   estimate_.stamp = sensors.time;
 
   const double since = std::max(0.0, distance - anchor_distance_);
-  const double sigma = options_.base_sigma + options_.drift_per_metre * since + offset_.head<2>().norm();
+  const double drift =
+      mode_ == LocalizationMode::kGpsPeriodic ? options_.drift_per_metre_with_gps_yaw : options_.drift_per_metre;
+  const double sigma = options_.base_sigma + drift * since + offset_.head<2>().norm();
   double yaw_sigma = options_.gps_yaw_sigma;
   if (!yaw) yaw_sigma = 0.002 + options_.yaw_sigma_per_metre * since + std::abs(offset_.z());
   estimate_.covariance = Eigen::Vector3d(sigma * sigma, sigma * sigma, yaw_sigma * yaw_sigma).asDiagonal();

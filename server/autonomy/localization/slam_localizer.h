@@ -16,7 +16,8 @@
 // pose carries the old-minus-new offset, which decays with time constant
 // `smoothing_time`, so the pose never jumps; (3) the covariance is a model: sigma grows
 // with the distance since the last absolute anchor (a loop closure in kNone, a fix in
-// kGpsPeriodic) at `drift_per_metre`, from `base_sigma`; the yaw sigma is the GPS one
+// kGpsPeriodic) at `drift_per_metre` (`drift_per_metre_with_gps_yaw` in kGpsPeriodic),
+// from `base_sigma`; the yaw sigma is the GPS one
 // when the yaw is measured.
 //
 // Map re-rendering (MapRebuild): every node keeps its raw scan; when the optimised
@@ -48,7 +49,11 @@ struct SlamLocalizerOptions {
   nlohmann::json slam = nlohmann::json::object();
   double smoothing_time = 1.0;      // s, decay of a correction in the reported pose
   double base_sigma = 0.01;         // m
-  double drift_per_metre = 0.01;    // m/m since the last anchor
+  double drift_per_metre = 0.01;    // m/m since the last anchor (kNone)
+  // m/m since the last fix in kGpsPeriodic, where the GPS yaw keeps the heading (tables
+  // bench, 11 houses: position error over sigma p95 0.87; 0.69 with 0.01 on three houses;
+  // a consistent 2D sigma gives 2.45, and base_sigma keeps a 1 cm floor)
+  double drift_per_metre_with_gps_yaw = 0.003;
   double yaw_sigma_per_metre = 0.002;  // rad/m since the last anchor (kNone)
   double rerender_threshold = 0.02;    // m, largest node move that triggers a re-render
   int rerender_scans_per_tick = 2;
@@ -56,8 +61,9 @@ struct SlamLocalizerOptions {
   double gps_position_sigma = 0.01; // m
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SlamLocalizerOptions, slam, smoothing_time, base_sigma,
-                                                drift_per_metre, yaw_sigma_per_metre, rerender_threshold,
-                                                rerender_scans_per_tick, gps_yaw_sigma, gps_position_sigma)
+                                                drift_per_metre, drift_per_metre_with_gps_yaw, yaw_sigma_per_metre,
+                                                rerender_threshold, rerender_scans_per_tick, gps_yaw_sigma,
+                                                gps_position_sigma)
 
 // The robot-side Slam2D options (5 m Hokuyo, 50 ms ticks), before JSON overrides.
 nlohmann::json RobotSlamDefaults();
