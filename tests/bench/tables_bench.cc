@@ -100,13 +100,12 @@ Eigen::Vector2d ToWorld(const Eigen::Vector3d& map_in_world, const Eigen::Vector
   return map_in_world.head<2>() + Eigen::Vector2d(c * p.x() - s * p.y(), s * p.x() + c * p.y());
 }
 
-// RMSE of `estimated` against `truth` after one rigid alignment fit on them.
-double AlignedRmse(const std::vector<Eigen::Vector2d>& estimated, const std::vector<Eigen::Vector2d>& truth,
-                   double* max_error = nullptr) {
-  const Eigen::Vector3d fit = test::AlignRigid2D(estimated, truth);
+// RMSE of `estimated` carried into the world through `frame` against `truth`.
+double RmseThrough(const Eigen::Vector3d& frame, const std::vector<Eigen::Vector2d>& estimated,
+                   const std::vector<Eigen::Vector2d>& truth, double* max_error = nullptr) {
   double sum = 0.0, worst = 0.0;
   for (size_t k = 0; k < estimated.size(); ++k) {
-    const double e = (ToWorld(fit, estimated[k]) - truth[k]).norm();
+    const double e = (ToWorld(frame, estimated[k]) - truth[k]).norm();
     sum += e * e;
     worst = std::max(worst, e);
   }
@@ -160,8 +159,8 @@ HouseRun RunHouse(const sim::Scenario& scenario, autonomy::LocalizationMode mode
         truth.push_back(world->Truth().robot_pose.head<2>());
         dead_reckoning.push_back(odometry.pose().head<2>());
         const Eigen::Vector3d fit = test::AlignRigid2D(estimated, truth);
-        r.explore_ate = AlignedRmse(estimated, truth, &r.explore_max);
-        r.dead_reckoning_ate = AlignedRmse(dead_reckoning, truth);
+        r.explore_ate = RmseThrough(fit, estimated, truth, &r.explore_max);
+        r.dead_reckoning_ate = RmseThrough(test::AlignRigid2D(dead_reckoning, truth), dead_reckoning, truth);
         r.explore_heading =
             std::abs(std::remainder(a.pose().pose.z() + fit.z() - world->Truth().robot_pose.z(), 2 * M_PI));
         const autonomy::MapView map = a.map();

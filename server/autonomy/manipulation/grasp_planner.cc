@@ -141,6 +141,14 @@ double DockBearing(const TableEstimate& table, const ObjectEstimate& object, con
   return WrapAngle(best);
 }
 
+ArmWorld TableWorld(const TableEstimate& table, const Eigen::Vector3d& base_pose) {
+  ArmWorld world;
+  world.robot = RobotBody();
+  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
+                          table.height});
+  return world;
+}
+
 GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_pose, const TableEstimate& table,
                     const ArmMotionPlanner& planner, const JointVector& current, const GraspOptions& options) {
   GraspPlan plan;
@@ -157,10 +165,7 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
     plan.reason = "the object is wider than the open gripper";
     return plan;
   }
-  ArmWorld world;
-  world.robot = RobotBody();
-  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
-                          table.height});
+  ArmWorld world = TableWorld(table, base_pose);
   const bool standing = object.posture == ObjectPosture::kStanding;
 
   // Closing directions (base frame, horizontal).
@@ -390,10 +395,7 @@ PlacePlan PlaceWithOrientations(const GraspPlan& grasp, const Eigen::Vector3d& t
 PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
                     const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                     const GraspOptions& options) {
-  ArmWorld world;
-  world.robot = RobotBody();
-  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
-                          table.height});
+  ArmWorld world = TableWorld(table, base_pose);
   // The object's centre at the spot, standing.
   const Eigen::Vector3d target =
       MapToBase(base_pose, {spot.x(), spot.y(), table.height + grasp.object_length / 2 + options.place_clearance});
@@ -421,10 +423,7 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
 PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
                              const TableEstimate& table, const ArmMotionPlanner& planner,
                              const JointVector& current, const GraspOptions& options) {
-  ArmWorld world;
-  world.robot = RobotBody();
-  world.tables.push_back({MapToBase(base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius,
-                          table.height});
+  ArmWorld world = TableWorld(table, base_pose);
   // The grasp's pitch and roll (relative to the arm plane, which only turns about z) keep
   // the object as it lay; its centre as high above the table as when it was picked.
   const double above_table = grasp.center_above_table + options.place_clearance;
@@ -478,10 +477,7 @@ std::vector<ObjectChoice> RankObjects(std::span<const ObjectEstimate> objects, c
       for (size_t j = 0; j < objects.size(); ++j) {
         if (j != i) others.push_back(objects[j]);
       }
-      ArmWorld world;
-      world.robot = RobotBody();
-      world.tables.push_back(
-          {MapToBase(c.dock, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
+      ArmWorld world = TableWorld(table, c.dock);
       AddObjectBoxes(others, table, c.dock, options.base_size / 2, options.neighbour_margin, &world);
       if (!GraspClearsWorld(c.plan, world, planner)) {
         c.plan.ok = false;

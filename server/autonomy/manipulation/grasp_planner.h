@@ -159,6 +159,9 @@ PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot
                              const TableEstimate& table, const ArmMotionPlanner& planner,
                              const JointVector& current, const GraspOptions& options = {});
 
+// The arm's world at `base_pose` (map frame) beside `table`: the robot's body and the table.
+ArmWorld TableWorld(const TableEstimate& table, const Eigen::Vector3d& base_pose);
+
 // The other objects on a table as boxes in the arm's world at `base_pose`: standing ones
 // their footprint up to their height, lying ones `length` along their axis, each inflated
 // by `margin`.

@@ -388,10 +388,7 @@ FrontGrasp ChooseFrontGrasp(const ObjectEstimate& object, std::span<const Object
       if (i == 0) out.reason = g.reason;
       continue;
     }
-    ArmWorld world;
-    world.robot = RobotBody();
-    world.tables.push_back(
-        {MapToBase(base, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
+    ArmWorld world = TableWorld(table, base);
     AddObjectBoxes(others, table, base, options.object_half, options.object_margin, &world);
     if (!GraspClearsWorld(g, world, planner)) {
       if (i == 0) out.reason = "the arm would hit another object";
