@@ -93,8 +93,10 @@ struct TransferRequest {
 // The outcome for one object of the source table, in pick order.
 struct ObjectTransferReport {
   int index = 0;         // 1-based, in the order the objects were picked
-  bool moved = false;    // set down standing on the target table
-  std::string reason;    // why not, when !moved
+  // Set down on the target table: the verifying scan sees it within verify_distance of its
+  // spot, in any posture (a lying object picked lying is set down lying).
+  bool moved = false;
+  std::string reason;    // why not, when !moved; how, when moved but not standing
   int attempts = 0;      // grasp attempts
   // Where the autonomy set it down, in the map frame (from its own pose estimate and scans;
   // no ground truth): m, the spot chosen and the table top's height. Set exactly when the
@@ -104,6 +106,7 @@ struct ObjectTransferReport {
   // spacing (7 cm by default; moved needs it within verify_distance, 4 cm): centre, size,
   // shape, posture. Empty when that scan saw none there.
   std::optional<ObservedObjectReport> seen;
+  bool standing = false;  // moved, and the scan sees it standing at its spot
 };
 
 // Where a transfer is: object `item` of `item_count` (1-based; 0 before the first), and the

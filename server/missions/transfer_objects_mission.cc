@@ -113,11 +113,12 @@ grpc::Status CheckTransferStart(const TransferSelection& selection, bool full_ch
 
 void ToProto(const std::vector<autonomy::ObjectTransferReport>& objects, v1::TransferObjectsResult* out) {
   out->clear_objects();
-  uint32_t moved = 0, failed = 0;
+  uint32_t moved = 0, failed = 0, standing = 0;
   for (const auto& o : objects) {
     auto* p = out->add_objects();
     p->set_index(static_cast<uint32_t>(std::max(0, o.index)));
     p->set_moved(o.moved);
+    p->set_standing(o.moved && o.standing);
     p->set_reason(o.reason);
     p->set_attempts(static_cast<uint32_t>(std::max(0, o.attempts)));
     if (o.spot) {
@@ -127,8 +128,10 @@ void ToProto(const std::vector<autonomy::ObjectTransferReport>& objects, v1::Tra
     }
     if (o.seen) ToProto(*o.seen, p->mutable_seen());
     (o.moved ? moved : failed) += 1;
+    standing += o.moved && o.standing ? 1 : 0;
   }
   out->set_moved(moved);
+  out->set_standing(standing);
   out->set_failed(failed);
 }
 

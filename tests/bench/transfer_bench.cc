@@ -18,7 +18,9 @@
 //     tables bench does.
 // The default house, plus seeds 1-3 unless --quick; YOUBOT_TRANSFER_HOUSES (e.g.
 // "default,1,5") picks the houses instead. YOUBOT_TRANSFER_MODE = gps (default), periodic or
-// none picks the localization mode; YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the
+// none picks the localization mode; YOUBOT_TRANSFER_SOURCE=hard moves the hard table's
+// objects instead of the easy table's (its bar is 80 % on the target in any posture: a
+// lying object is set down lying); YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the
 // autonomy, e.g. '{"transfer":{"table_check":{"max_contradictions":1000000}}}'. While the server has no transfer
 // behaviour built in, the transfer stage fails at once and the rows say so.
 #include <chrono>
@@ -51,8 +53,10 @@ struct ChainRun {
   double explore_time = 0.0, identify_time = 0.0, transfer_time = 0.0;  // s of sim time
   int source_objects = 0;
   int standing_on_target = 0;
+  int on_target = 0;        // any posture
   int on_floor = 0;
-  int reported_moved = 0;
+  int reported_moved = 0;   // on the target at its spot, any posture
+  int reported_standing = 0;
   int attempted = 0;        // objects with at least one grasp attempt
   int first_try = 0;        // moved after exactly one attempt
   int attempts = 0;
@@ -81,7 +85,13 @@ Eigen::Vector2d ToWorld(const Eigen::Vector3d& map_in_world, const Eigen::Vector
   return map_in_world.head<2>() + Eigen::Rotation2Dd(map_in_world.z()) * p;
 }
 
-ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
+// The table the objects come from: YOUBOT_TRANSFER_SOURCE=hard, else the easy one.
+sim::TableKind SourceFromEnvironment() {
+  const char* v = std::getenv("YOUBOT_TRANSFER_SOURCE");
+  return v != nullptr && std::string(v) == "hard" ? sim::TableKind::kHard : sim::TableKind::kEasy;
+}
+
+ChainRun RunChain(sim::Scenario scenario, const Mode& mode, sim::TableKind source_kind) {
   ChainRun r;
   scenario.localization = mode.sim;
   std::string error;
@@ -93,11 +103,11 @@ ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
   const sim::Table* source = nullptr;
   const sim::Table* target = nullptr;
   for (const sim::Table& t : scenario.tables) {
-    if (t.kind == sim::TableKind::kEasy) source = &t;
+    if (t.kind == source_kind) source = &t;
     if (t.kind == sim::TableKind::kEmpty) target = &t;
   }
   if (source == nullptr || target == nullptr) {
-    r.failure = "the scenario has no easy or no empty table";
+    r.failure = "the scenario has no source or no empty table";
     return r;
   }
   for (const sim::Object& o : scenario.objects) r.source_objects += o.table == source->name;
@@ -142,7 +152,9 @@ ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
         r.identify_time = elapsed;
         autonomy::TransferRequest request;
         for (const autonomy::TableReport& t : a.tables()) {
-          if (t.kind == autonomy::TableKind::kEasy) request.source_table_id = t.id;
+          const autonomy::TableKind wanted =
+              source_kind == sim::TableKind::kHard ? autonomy::TableKind::kHard : autonomy::TableKind::kEasy;
+          if (t.kind == wanted) request.source_table_id = t.id;
           if (t.kind == autonomy::TableKind::kEmpty) request.target_table_id = t.id;
         }
         if (request.source_table_id.empty() || request.target_table_id.empty()) {
@@ -180,6 +192,7 @@ ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
   if (world->diverged()) r.failure = "physics diverged";
   for (const autonomy::ObjectTransferReport& rep : a.transfers()) {
     r.reported_moved += rep.moved ? 1 : 0;
+    r.reported_standing += rep.moved && rep.standing ? 1 : 0;
     r.attempts += rep.attempts;
     r.attempted += rep.attempts > 0 ? 1 : 0;
     r.first_try += rep.moved && rep.attempts == 1 ? 1 : 0;
@@ -202,6 +215,7 @@ ChainRun RunChain(sim::Scenario scenario, const Mode& mode) {
                    t.tilt * 180.0 / M_PI, t.on_floor ? ", ON THE FLOOR" : "");
     r.on_floor += t.on_floor ? 1 : 0;
     if (t.on_table != target->name) continue;
+    ++r.on_target;
     r.tilt_deg.push_back(t.tilt * 180.0 / M_PI);
     if (t.tilt < kMaxTilt) ++r.standing_on_target;
     const Eigen::Vector2d p = t.position.head<2>();
@@ -282,11 +296,14 @@ bool RunTransfer(const BenchOptions& options) {
   const Mode mode = ModeFromEnvironment();
   int released = 0, seen = 0;
   std::vector<double> spot_error, seen_error;
-  int source = 0, standing = 0, floor = 0, reported = 0, attempted = 0, first_try = 0, attempts = 0, succeeded = 0;
+  int source = 0, standing = 0, on_target = 0, floor = 0, reported = 0, reported_standing = 0, attempted = 0,
+      first_try = 0, attempts = 0, succeeded = 0;
+  const sim::TableKind source_kind = SourceFromEnvironment();
+  const std::string source_name = source_kind == sim::TableKind::kHard ? "hard" : "easy";
   std::vector<double> per_object, total, tilt, clearance, spacing, explore, identify;
   bool any_transfer = false;
   for (const House& h : houses) {
-    const ChainRun r = RunChain(h.scenario, mode);
+    const ChainRun r = RunChain(h.scenario, mode, source_kind);
     std::fprintf(stderr,
                  "transfer bench: %s: explore %.0f s, identify %.0f s, transfer %.0f s of sim time; %d/%d standing "
                  "on the target, %d on the floor, %d reported moved, %d attempts (%.0f s wall)%s%s\n",
@@ -297,6 +314,8 @@ bool RunTransfer(const BenchOptions& options) {
     standing += r.standing_on_target;
     floor += r.on_floor;
     reported += r.reported_moved;
+    reported_standing += r.reported_standing;
+    on_target += r.on_target;
     attempted += r.attempted;
     first_try += r.first_try;
     attempts += r.attempts;
@@ -317,12 +336,15 @@ bool RunTransfer(const BenchOptions& options) {
   }
   const auto max_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 1.0); };
   const auto min_of = [](const std::vector<double>& v) { return v.empty() ? 0.0 : Quantile(v, 0.0); };
-  BenchTable table("Transfer from the easy table, full chain, " + mode.name + ", " + std::to_string(houses.size()) +
+  BenchTable table("Transfer from the " + source_name + " table, full chain, " + mode.name + ", " + std::to_string(houses.size()) +
                    " houses");
   table.Add("transfers that succeeded", succeeded, "", "houses", static_cast<double>(houses.size()));
-  table.Add("objects standing on the target (tilt < 10 deg)", standing, "", "objects on the easy tables", source);
+  table.Add("objects standing on the target (tilt < 10 deg)", standing, "", "objects on the " + source_name + " tables",
+            source);
+  table.Add("objects on the target in any posture", on_target, "", "objects on the " + source_name + " tables", source);
   table.Add("objects on the floor", floor, "");
-  table.Add("objects reported moved", reported, "", "standing on the target (truth)", standing);
+  table.Add("objects reported moved", reported, "", "on the target (truth)", on_target);
+  table.Add("objects reported standing", reported_standing, "", "standing on the target (truth)", standing);
   table.Add("grasp success on the first try", first_try, "", "objects attempted", attempted);
   table.Add("grasp attempts", attempts, "", "objects attempted", attempted);
   table.Add("sim time per object p50", Quantile(per_object, 0.5), "s");

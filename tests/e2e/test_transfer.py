@@ -114,19 +114,21 @@ class TransferE2E(unittest.TestCase):
         r = final.transfer_objects
         truth = c.ground_truth()
         standing = [o.name for o in truth.objects if o.on_table == empty[0] and o.tilt < MAX_TILT]
+        on_target = [o.name for o in truth.objects if o.on_table == empty[0]]
         on_floor = [o.name for o in truth.objects if o.on_floor]
         self.figures.append(f"transfer e2e: {len(standing)}/{len(on_easy)} standing on the target (truth), "
-                            f"{r.moved} reported moved, {r.failed} failed "
+                            f"{r.moved} reported moved ({r.standing} standing), {r.failed} failed "
                             f"{[o.reason for o in r.objects if not o.moved]}, {len(on_floor)} on the floor, "
                             f"{sum(o.attempts for o in r.objects)} grasp attempts, "
                             f"{(sim_s - transfer_t0) / len(on_easy):.1f} s of sim time per object "
                             f"(transfer stage from {transfer_t0:.0f} s of the mission's {sim_s:.0f} s)")
         self.assertEqual(final.state, mission_pb2.SUCCEEDED, f"{final.error} (phase {final.phase})")
         self.assertEqual(on_floor, [], "none on the floor")
-        self.assertEqual(r.moved, len(standing), "the result agrees with ground truth")
+        self.assertEqual(r.moved, len(on_target), "the result agrees with ground truth")
+        self.assertEqual(r.standing, len(standing), "the result agrees with ground truth on standing")
         self.assertEqual(len(r.objects), len(on_easy))
         # DESIGN.md: every object of the easy table ends on the target, standing.
-        self.assertEqual((r.moved, r.failed), (len(on_easy), 0),
+        self.assertEqual((r.moved, r.standing, r.failed), (len(on_easy), len(on_easy), 0),
                          [f"{o.index}: {o.reason}" for o in r.objects if not o.moved])
         self.assertEqual(sorted(standing), sorted(on_easy), "every easy object stands on the target table")
 

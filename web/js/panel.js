@@ -256,7 +256,10 @@ export class Panel {
       const t = (m.identify_tables.tables || []).map((x) => schema.enumName(schema.TableKind, x.kind)).join(', ');
       return `tables: ${t || 'none'}${dur}`;
     }
-    if (m.transfer_objects) return `${m.transfer_objects.moved} moved, ${m.transfer_objects.failed} failed${dur}`;
+    if (m.transfer_objects) {
+      const r = m.transfer_objects;
+      return `${r.moved || 0} moved (${r.standing || 0} standing), ${r.failed || 0} failed${dur}`;
+    }
     return m.phase ? `${m.phase}${dur}` : dur.trim();
   }
 

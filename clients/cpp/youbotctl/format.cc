@@ -172,11 +172,11 @@ std::string FormatMission(const v1::Mission& m) {
       for (const auto& table : m.identify_tables().tables()) out += TableLine(table);
       break;
     case v1::Mission::kTransferObjects:
-      out += Fmt("result        %u moved, %u failed\n", m.transfer_objects().moved(),
-                 m.transfer_objects().failed());
+      out += Fmt("result        %u moved (%u standing), %u failed\n", m.transfer_objects().moved(),
+                 m.transfer_objects().standing(), m.transfer_objects().failed());
       for (const auto& o : m.transfer_objects().objects()) {
         out += Fmt("  object %u: %s after %u attempts%s%s\n", o.index(),
-                   o.moved() ? "moved" : "NOT moved", o.attempts(),
+                   o.moved() ? (o.standing() ? "moved, standing" : "moved, lying") : "NOT moved", o.attempts(),
                    o.reason().empty() ? "" : ", ", o.reason().c_str());
       }
       break;

@@ -2,14 +2,16 @@
 """Explore, identify the tables and transfer the easy table's objects on the default house.
 
     /usr/bin/python3 clients/python/scenarios/transfer_default_house.py --target HOST:PORT [--token T]
-        [--mode NONE] [--source EASY|HARD|TABLE_ID] [--steps] [--min-moved 1.0] [--report FILE]
+        [--mode NONE] [--source EASY|HARD|TABLE_ID] [--steps] [--min-moved 1.0] [--min-standing F]
+        [--report FILE]
 
 It resets the server to its default house (optionally in another localization mode) and
 runs one full-chain TransferObjects (explore, identify the tables, then transfer), or with
 --steps Explore, IdentifyTables and TransferObjects one by one, with a progress bar. It
 scores the outcome through GetGroundTruth: the mission succeeded, --min-moved of the
-source table's objects stand on the empty table (tilt < --max-tilt deg), none lies on the
-floor, the source table is empty and the mission's result agrees with ground truth.
+source table's objects end on the empty table and --min-standing (default --min-moved)
+stand there (tilt < --max-tilt deg), none lies on the floor, the source table is empty and
+the mission's result (moved and standing) agrees with ground truth.
 Prints a pass/fail table; --report writes JSON (metrics: sim time per object, first-try
 grasps, mission time). Exit code 0 only if every check passed (1 a check failed, 2 the
 scenario could not run, 130 Ctrl-C).

@@ -127,9 +127,10 @@ def fmt_mission(m) -> str:
             s += f"\n  table {t.id} {common_pb2.TableKind.Name(t.kind)} at ({t.x:+.2f}, {t.y:+.2f})"
     elif which == "transfer_objects":
         r = m.transfer_objects
-        s += f"\n  moved {r.moved}, failed {r.failed}"
+        s += f"\n  moved {r.moved} ({r.standing} standing), failed {r.failed}"
         for o in r.objects:
-            s += f"\n  object {o.index}: {'moved' if o.moved else 'failed'}, {o.attempts} grasp attempt(s)"
+            how = ("moved, standing" if o.standing else "moved, lying") if o.moved else "failed"
+            s += f"\n  object {o.index}: {how}, {o.attempts} grasp attempt(s)"
             if o.reason:
                 s += f" ({o.reason})"
             if o.HasField("placed_at"):

@@ -306,13 +306,16 @@ MAX_TILT_DEG = 10.0
 
 def add_transfer_args(ap: argparse.ArgumentParser) -> None:
     """The options and bars of a transfer run (DESIGN.md: every object on the target
-    table, standing, none on the floor)."""
+    table, standing, none on the floor; from the hard table at least 80 % moved)."""
     ap.add_argument("--mode", default=None, help="localization: GPS_ALWAYS, GPS_PERIODIC, NONE (a, b, c); default: the scenario's")
     ap.add_argument("--source", default="EASY", help="EASY, HARD or a table id (default %(default)s)")
     ap.add_argument("--steps", action="store_true",
                     help="run Explore, IdentifyTables and TransferObjects one by one instead of one full-chain request")
     ap.add_argument("--min-moved", type=float, default=1.0, metavar="F",
-                    help="share of the source table's objects that must end standing on the target (default %(default)s)")
+                    help="share of the source table's objects that must end on the target, in any posture "
+                         "(default %(default)s)")
+    ap.add_argument("--min-standing", type=float, default=None, metavar="F",
+                    help="share that must end standing on the target (default: --min-moved)")
     ap.add_argument("--max-tilt", type=float, default=MAX_TILT_DEG, metavar="DEG",
                     help="tilt from upright that still counts as standing (default %(default)s)")
 
@@ -359,21 +362,26 @@ def score_transfer(yb: Client, run: Run, args) -> "mission_pb2.Mission | None":
     run.check("mission succeeded", s.succeeded, state_name(m), "SUCCEEDED")
     r = m.transfer_objects
     max_tilt = math.radians(args.max_tilt)
-    standing = [o for o in after.objects if o.on_table in target_names and o.tilt < max_tilt and not o.on_floor]
-    moved = [o for o in standing if o.name in on_source]
+    moved = [o for o in after.objects if o.on_table in target_names and not o.on_floor and o.name in on_source]
+    standing = [o for o in moved if o.tilt < max_tilt]
     on_floor = [o.name for o in after.objects if o.on_floor]
     left = [o.name for o in after.objects if o.on_table in source_names]
     n = max(1, len(on_source))
-    run.at_least("objects standing on the target", len(moved) / n, args.min_moved, "{:.2f}")
+    min_standing = args.min_moved if args.min_standing is None else args.min_standing
+    run.at_least("objects on the target", len(moved) / n, args.min_moved, "{:.2f}")
+    run.at_least("objects standing on the target", len(standing) / n, min_standing, "{:.2f}")
     run.at_most("objects on the floor", float(len(on_floor)), 0.0, "{:.0f}")
     run.check("source table empty", not left or args.min_moved < 1.0, ", ".join(left) or "empty", "empty")
-    run.check("result agrees with ground truth", r.moved == len(moved), f"{r.moved} reported, {len(moved)} true",
+    run.check("result agrees with ground truth", (r.moved, r.standing) == (len(moved), len(standing)),
+              f"{r.moved} reported moved ({r.standing} standing), {len(moved)} true ({len(standing)} standing)",
               "equal")
     attempts = [o.attempts for o in r.objects]
     duration = m.finished_sim_time - m.created_sim_time
     run.metrics.update({
         "objects_moved_true": len(moved),
         "objects_moved_reported": r.moved,
+        "objects_standing_true": len(standing),
+        "objects_standing_reported": r.standing,
         "objects_failed_reported": r.failed,
         "objects_on_floor": len(on_floor),
         "objects_left_on_source": len(left),

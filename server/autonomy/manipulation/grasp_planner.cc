@@ -499,8 +499,12 @@ std::vector<ObjectChoice> RankObjects(std::span<const ObjectEstimate> objects, c
 
 MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
                       const GraspOptions& options, const StowOptions& stow) {
+  return PlanStow(grasp, planner, current, ArmWorld{}, options, stow);
+}
+
+MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
+                      ArmWorld world, const GraspOptions& options, const StowOptions& stow) {
   const ArmKinematics& k = planner.kinematics();
-  ArmWorld world;
   world.robot = RobotBody();
   const IkOptions held_ik = GraspIk(options, true);
   MotionResult last;

@@ -209,6 +209,12 @@ struct StowOptions {
 MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
                       const GraspOptions& options = {}, const StowOptions& stow = {});
 
+// The same, clear of `world` too (its robot body is replaced by RobotBody()): after a grasp
+// from a front-on dock the front of the base faces the table, so the stow pose and the move
+// there must clear the table and the objects on it.
+MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
+                      ArmWorld world, const GraspOptions& options = {}, const StowOptions& stow = {});
+
 struct PlacementOptions {
   double rim_margin = 0.08;   // m from the rim to the outer ring of spot centres
   double spacing = 0.10;      // m between spot centres (and from placed objects)

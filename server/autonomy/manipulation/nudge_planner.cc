@@ -601,3 +601,315 @@ std::vector<ArmStep> NudgeSteps(const NudgePlan& plan, const JointTrajectory& to
 }
 
 }  // namespace youbot::autonomy::manipulation
+
+namespace youbot::autonomy::manipulation {
+namespace {
+
+// An object as the j1 axis sees it (base frame): its circle about j1 and its extents.
+struct SweptObject {
+  double rho = 0.0;         // m from the j1 axis
+  double progress = 0.0;    // rad, its azimuth from j1 times the sweep's sign
+  double radial = 0.0;      // m, half extent along the ray from j1
+  double tangential = 0.0;  // m, half extent across it
+  double outline = 0.0;     // m, centre to the farthest point of the footprint
+};
+
+double FootprintYaw(const ObjectEstimate& o) {
+  return o.posture == ObjectPosture::kStanding ? o.yaw : o.footprint_yaw;
+}
+
+// Distance from a point (map xy) to an object's footprint (0 inside).
+double DistanceToFootprint(const Eigen::Vector2d& p, const ObjectEstimate& o, double half) {
+  const Eigen::Vector2d d = p - o.center.head<2>();
+  if (o.posture == ObjectPosture::kStanding && o.shape == ObjectShape::kCylinder) return std::max(0.0, d.norm() - half);
+  const bool standing = o.posture == ObjectPosture::kStanding;
+  const double hl = standing ? half : std::max(half, o.footprint.x() / 2);
+  const double hw = standing ? half : std::max(half, o.footprint.y() / 2);
+  const Eigen::Vector2d l = Eigen::Rotation2Dd(-FootprintYaw(o)) * d;
+  return Eigen::Vector2d(std::max(0.0, std::fabs(l.x()) - hl), std::max(0.0, std::fabs(l.y()) - hw)).norm();
+}
+
+// The objects' progress once the pads, on the circle of `radius`, have reached progress
+// `pads`: each carried one contact width ahead of the pads or of a carried object whose
+// radial extent overlaps its own by more than (1 - overlap) of the two half extents
+// (`order`: ascending progress before the sweep).
+std::vector<double> Carry(std::span<const SweptObject> objects, std::span<const int> order, double radius,
+                          double pads, double overlap, const ClusterSweepOptions& options,
+                          std::vector<bool>* carried) {
+  std::vector<double> t(objects.size());
+  carried->assign(objects.size(), false);
+  for (size_t i = 0; i < objects.size(); ++i) t[i] = objects[i].progress;
+  for (size_t oi = 0; oi < order.size(); ++oi) {
+    const int i = order[oi];
+    const SweptObject& b = objects[i];
+    const auto push_to = [&](double need) {
+      if (need > t[i]) {
+        t[i] = need;
+        (*carried)[i] = true;
+      }
+    };
+    if (std::fabs(b.rho - radius) < overlap * (options.pusher_half + b.radial)) {
+      push_to(pads + (options.pusher_half + b.tangential) / b.rho);
+    }
+    for (size_t oj = 0; oj < oi; ++oj) {
+      const int j = order[oj];
+      const SweptObject& a = objects[j];
+      if (!(*carried)[j] || std::fabs(a.rho - b.rho) >= overlap * (a.radial + b.radial)) continue;
+      push_to(t[j] + (a.tangential + b.tangential) / (0.5 * (a.rho + b.rho)));
+    }
+  }
+  return t;
+}
+
+struct SweepCandidate {
+  Eigen::Vector3d base_pose = Eigen::Vector3d::Zero();
+  double sign = 1.0;
+  double radius = 0.0;
+  double start = 0.0;  // pads' progress, rad
+  double end = 0.0;
+  double score = 0.0;
+  int head = -1;       // the first object the pads meet
+};
+
+// Every candidate sweep from `base_pose` whose score reaches min_gain.
+void SweepCandidates(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                     const Eigen::Vector3d& base_pose, const ArmGeometry& arm, const ClusterSweepOptions& sweep,
+                     const NudgeOptions& options, std::vector<SweepCandidate>* out) {
+  const Eigen::Vector2d j1(arm.j1[0], arm.j1[1]);
+  const Eigen::Vector2d j1_map = BaseToMap(base_pose, {j1.x(), j1.y(), 0}).head<2>();
+  const double half = options.object_half;
+  for (double sign : {1.0, -1.0}) {
+    std::vector<SweptObject> swept;
+    for (const ObjectEstimate& o : objects) {
+      const Eigen::Vector2d rel = MapToBase(base_pose, o.center).head<2>() - j1;
+      const double azimuth = std::atan2(rel.y(), rel.x());
+      const double fyaw = FootprintYaw(o) - base_pose.z();
+      SweptObject s;
+      s.rho = rel.norm();
+      s.progress = sign * azimuth;
+      s.radial = ExtentAlong(o, azimuth, fyaw, half);
+      s.tangential = ExtentAlong(o, azimuth + kPi / 2, fyaw, half);
+      s.outline = o.posture == ObjectPosture::kStanding && o.shape == ObjectShape::kCylinder
+                      ? half
+                      : std::hypot(ExtentAlong(o, fyaw, fyaw, half), ExtentAlong(o, fyaw + kPi / 2, fyaw, half));
+      swept.push_back(s);
+    }
+    std::vector<int> order(objects.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return swept[a].progress < swept[b].progress; });
+    for (double r = sweep.min_radius; r <= sweep.max_radius + 1e-9; r += sweep.radius_step) {
+      SweepCandidate c;
+      c.base_pose = base_pose;
+      c.sign = sign;
+      c.radius = r;
+      c.start = 1e9;
+      for (size_t i = 0; i < swept.size(); ++i) {
+        const SweptObject& s = swept[i];
+        if (std::fabs(s.rho - r) >= sweep.pusher_half + s.radial) continue;
+        const double before = s.progress - (sweep.pusher_half + s.tangential + sweep.lead_clearance) / s.rho;
+        if (before < c.start) {
+          c.start = before;
+          c.head = static_cast<int>(i);
+        }
+      }
+      if (c.head < 0) continue;
+      const double a0 = sign * c.start;
+      const Eigen::Vector2d pads_map = BaseToMap(base_pose, {j1.x() + r * std::cos(a0), j1.y() + r * std::sin(a0), 0}).head<2>();
+      bool free = (pads_map - table.center).norm() < table.radius;
+      for (size_t i = 0; i < objects.size() && free; ++i) {
+        if (static_cast<int>(i) == c.head) continue;
+        free = DistanceToFootprint(pads_map, objects[i], half) >= sweep.pusher_half + sweep.start_clearance;
+      }
+      if (!free) continue;
+      std::vector<bool> carried;
+      const auto distance_after = [&](const std::vector<double>& t, size_t i) {
+        const double turned = sign * (t[i] - swept[i].progress);
+        const Eigen::Vector2d p = j1_map + Eigen::Rotation2Dd(turned) * (objects[i].center.head<2>() - j1_map);
+        return (p - table.center).norm();
+      };
+      for (double pads = c.start + sweep.angle_step; pads <= c.start + sweep.max_sweep + 1e-9; pads += sweep.angle_step) {
+        // Safety on every contact that may carry; the score on the ones that surely do.
+        const std::vector<double> t = Carry(swept, order, r, pads, 1.0, sweep, &carried);
+        bool on_table = true;
+        for (size_t i = 0; i < swept.size() && on_table; ++i) {
+          if (carried[i]) on_table = distance_after(t, i) + swept[i].outline <= table.radius - sweep.rim_margin;
+        }
+        if (!on_table) break;
+        const std::vector<double> sure = Carry(swept, order, r, pads, sweep.sure_overlap, sweep, &carried);
+        double score = 0.0;
+        for (size_t i = 0; i < swept.size(); ++i) {
+          if (!carried[i]) continue;
+          const double d0 = (objects[i].center.head<2>() - table.center).norm();
+          score += std::min(distance_after(sure, i), sweep.reach_distance) - std::min(d0, sweep.reach_distance);
+        }
+        if (score > c.score) {
+          c.score = score;
+          c.end = pads;
+        }
+      }
+      if (c.score >= sweep.min_gain) out->push_back(c);
+    }
+  }
+}
+
+// The arm for a candidate: lowering, sweep, back off and lift; fills `plan` (false with
+// `reason` when no pitch works).
+bool PlanSweepArm(const SweepCandidate& c, std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                  const ArmMotionPlanner& planner, const JointVector& current, const ClusterSweepOptions& sweep,
+                  const PushOptions& push, const NudgeOptions& options, const GraspOptions& grasp, NudgePlan* plan,
+                  std::string* reason) {
+  const ArmKinematics& k = planner.kinematics();
+  const Eigen::Vector2d j1(k.geometry().j1[0], k.geometry().j1[1]);
+  const Eigen::Vector2d j1_map = BaseToMap(c.base_pose, {j1.x(), j1.y(), 0}).head<2>();
+  const double half = options.object_half;
+  // The prediction again, for the carried set and the head's path.
+  std::vector<SweptObject> swept;
+  for (const ObjectEstimate& o : objects) {
+    const Eigen::Vector2d rel = MapToBase(c.base_pose, o.center).head<2>() - j1;
+    const double azimuth = std::atan2(rel.y(), rel.x());
+    const double fyaw = FootprintYaw(o) - c.base_pose.z();
+    swept.push_back({rel.norm(), c.sign * azimuth, ExtentAlong(o, azimuth, fyaw, half),
+                     ExtentAlong(o, azimuth + kPi / 2, fyaw, half), 0.0});
+  }
+  std::vector<int> order(objects.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return swept[a].progress < swept[b].progress; });
+  const auto predicted = [&](double pads, std::vector<bool>* carried) {
+    const std::vector<double> t = Carry(swept, order, c.radius, pads, 1.0, sweep, carried);
+    std::vector<ObjectEstimate> out;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      out.push_back(TurnedAbout(objects[i], j1_map, c.sign * (t[i] - swept[i].progress)));
+    }
+    return out;
+  };
+  std::vector<bool> carried;
+  const std::vector<ObjectEstimate> at_end = predicted(c.end, &carried);
+  const ObjectEstimate& head = objects[c.head];
+  const bool head_lying = head.posture != ObjectPosture::kStanding;
+  const double h = head.height > 0 ? head.height : 2 * half;
+  const auto head_box = [&](const ObjectEstimate& e) {
+    const Eigen::Vector3d centre = MapToBase(c.base_pose, e.center);
+    const double along = head_lying ? std::max(half, e.footprint.x() / 2) : half;
+    return PushedBox{{centre.x(), centre.y(), table.height + h / 2},
+                     {along, half, h / 2},
+                     e.shape == ObjectShape::kCylinder && !head_lying ? 0.0 : FootprintYaw(e) - c.base_pose.z()};
+  };
+
+  ArmWorld base_world;
+  base_world.robot = RobotBody();
+  base_world.tables.push_back(
+      {MapToBase(c.base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
+  base_world.gripper_closed = true;
+  ArmWorld lowering_world = base_world;
+  AddObjectBoxes(objects, table, c.base_pose, half, 0.0, &lowering_world);
+  std::vector<ObjectEstimate> still;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (!carried[i]) still.push_back(objects[i]);
+  }
+  ArmWorld sweep_world = base_world;
+  AddObjectBoxes(still, table, c.base_pose, half, options.object_margin, &sweep_world);
+
+  const double a0 = c.sign * c.start;
+  const double turn = c.sign * (c.end - c.start);
+  for (double pitch = options.min_pitch; pitch <= push.max_pitch + 1e-9; pitch += options.pitch_step) {
+    const double cp = std::cos(pitch), sp = std::fabs(std::sin(pitch));
+    const double pads = options.tip_clearance + 0.0225 * std::fabs(cp) + 0.011 * sp;
+    const double palm = push.palm_clearance + 0.0395 * cp + 0.012 * std::fabs(cp) + 0.058 * sp;
+    const double z = table.height + std::max(pads, palm);
+    const GripperPose start{{j1.x() + c.radius * std::cos(a0), j1.y() + c.radius * std::sin(a0), z}, pitch, kPi / 2};
+    const IkResult qs = k.Solve(start, current, GraspIk(grasp, false));
+    if (qs.status != IkStatus::kOk) {
+      *reason = std::string("sweep start ") + ToString(qs.status);
+      continue;
+    }
+    const auto aboves = ApproachPoses(start, a0, options);
+    const auto approach = LowerOnto(
+        k, planner, aboves, start, qs.best.q, GraspIk(grasp, false), lowering_world,
+        [](const MotionResult&) -> const char* { return nullptr; }, *reason);
+    if (!approach) continue;
+    const JointVector q_start = approach->second.trajectory.points.back();
+    const auto q_end = CheckSweep(
+        planner, sweep_world, options, grasp.limit_margin, q_start, c.sign, turn,
+        [&](double turned) {
+          std::vector<bool> unused;
+          return head_box(predicted(c.start + turned, &unused)[c.head]);
+        },
+        *reason);
+    if (!q_end) continue;
+    int best = c.head;
+    double gain = -1e9;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      if (!carried[i]) continue;
+      const double g = (at_end[i].center.head<2>() - table.center).norm() -
+                       (objects[i].center.head<2>() - table.center).norm();
+      if (g > gain) {
+        gain = g;
+        best = static_cast<int>(i);
+      }
+    }
+    if (FinishSweep(planner, sweep_world, options, table, c.sign, turn, pitch, 0.0, z, at_end[best],
+                    head_box(at_end[c.head]), approach->first, approach->second.trajectory, q_start, *q_end, plan,
+                    reason)) {
+      plan->base_pose = c.base_pose;
+      plan->closed_gripper = true;
+      plan->carried.clear();
+      for (size_t i = 0; i < objects.size(); ++i) {
+        if (carried[i]) plan->carried.push_back(at_end[i]);
+      }
+      return true;
+    }
+  }
+  return false;
+}
+
+NudgePlan BestSweep(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                    std::vector<SweepCandidate> candidates, const ArmMotionPlanner& planner, const JointVector& current,
+                    const ClusterSweepOptions& sweep, const PushOptions& push, const NudgeOptions& options,
+                    const GraspOptions& grasp) {
+  NudgePlan plan;
+  plan.closed_gripper = true;
+  if (candidates.empty()) {
+    plan.reason = "no cluster sweep gains anything";
+    return plan;
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const SweepCandidate& a, const SweepCandidate& b) { return a.score > b.score; });
+  std::string reason = "no arm motion for a cluster sweep";
+  const size_t n = std::min(candidates.size(), static_cast<size_t>(std::max(0, sweep.max_arm_checks)));
+  for (size_t i = 0; i < n; ++i) {
+    if (PlanSweepArm(candidates[i], objects, table, planner, current, sweep, push, options, grasp, &plan, &reason)) {
+      return plan;
+    }
+  }
+  plan.ok = false;
+  plan.base_pose = candidates.front().base_pose;
+  plan.reason = "no feasible cluster sweep (" + reason + ")";
+  return plan;
+}
+
+}  // namespace
+
+NudgePlan PlanClusterSweep(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                           const Eigen::Vector3d& base_pose, const ArmMotionPlanner& planner,
+                           const JointVector& current, const ClusterSweepOptions& sweep, const PushOptions& push,
+                           const NudgeOptions& options, const GraspOptions& grasp) {
+  std::vector<SweepCandidate> candidates;
+  SweepCandidates(objects, table, base_pose, planner.kinematics().geometry(), sweep, options, &candidates);
+  NudgePlan plan = BestSweep(objects, table, std::move(candidates), planner, current, sweep, push, options, grasp);
+  if (!plan.ok) plan.base_pose = base_pose;
+  return plan;
+}
+
+NudgePlan ChooseClusterSweep(std::span<const ObjectEstimate> objects, const TableEstimate& table,
+                             std::span<const double> bearings, const ArmMotionPlanner& planner,
+                             const JointVector& current, const ClusterSweepOptions& sweep, const PushOptions& push,
+                             const NudgeOptions& options, const GraspOptions& grasp) {
+  std::vector<SweepCandidate> candidates;
+  for (double bearing : bearings) {
+    SweepCandidates(objects, table, NudgeDockPose(table, bearing, options), planner.kinematics().geometry(), sweep,
+                    options, &candidates);
+  }
+  return BestSweep(objects, table, std::move(candidates), planner, current, sweep, push, options, grasp);
+}
+
+}  // namespace youbot::autonomy::manipulation

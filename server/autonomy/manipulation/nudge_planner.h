@@ -99,7 +99,8 @@ struct NudgePlan {
   JointTrajectory sweeping;               // start -> end (j1 only)
   JointTrajectory backing;                // end -> back (j1 only)
   JointTrajectory lifting;                // back -> lifted (straight up)
-  bool closed_gripper = false;            // a push (PlanPush): the gripper closes first
+  bool closed_gripper = false;            // a push (PlanPush, PlanClusterSweep): the gripper closes first
+  std::vector<perception::ObjectEstimate> carried;  // a cluster sweep: every object it carries, as predicted
 };
 
 // JSON (absent fields keep their defaults; LoadOptions in server/autonomy/perception/options_json.h
@@ -205,6 +206,63 @@ NudgePlan ChoosePush(const perception::ObjectEstimate& object, std::span<const p
                      const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                      const PushOptions& push = {}, const NudgeOptions& options = {}, const GraspOptions& grasp = {},
                      const DockOptions& dock = {});
+
+// Cluster sweep: a closed-gripper j1 sweep through a packed cluster that carries every
+// object in its path along, for clusters where no object can be pushed out alone (PlanPush
+// needs every neighbour to stay behind the pushed object, and none does in a cluster
+// packed near the table centre, most of which no grasp dock reaches).
+//   1. Prediction, one-dimensional along circles about the j1 axis: the closed pads move on
+//      the circle of `radius` (from j1); an object whose radial extent overlaps the pads' is
+//      carried one contact width ahead of them along its own circle, and an object whose
+//      radial extent overlaps a carried one's is carried one contact width ahead of that
+//      (sliding off sideways is not modelled, so the chain's predicted travel bounds the real one).
+//   2. Candidates: both sweep directions, pad radii from min_radius to max_radius; the pads
+//      start lead_clearance before the first object they meet, in free space. The sweep ends
+//      at the angle with the best score, the summed distance the objects gain towards
+//      reach_distance from the table centre (farther out is not scored), counting only
+//      contacts that overlap by more than sure_overlap of the extents (a glancing one slides
+//      the object aside), and every object any contact may carry must stay rim_margin
+//      inside the rim at every angle up to it. At least min_gain.
+//   3. The arm, in the best-scored candidates first: the closed gripper (roll pi/2, as for a
+//      push) lowered beside the first object, every pose of the lowering clear of the robot,
+//      the table and every object, the sweep clear of the objects it does not carry, the
+//      palm and links clear of the first carried object, then back off and lift.
+// The plan's `expected` is the carried object predicted to gain the most; `carried` lists
+// every carried object as predicted at the end. The scan afterwards is what counts.
+struct ClusterSweepOptions {
+  double pusher_half = 0.013;     // m, half the closed pads' footprint, along and across the arm plane
+  double lead_clearance = 0.008;  // m, pads to the first object's outline before the sweep
+  double start_clearance = 0.006; // m, pads to every other outline where they are lowered
+  double min_radius = 0.30;       // m from the j1 axis
+  double max_radius = 0.52;       // m
+  double radius_step = 0.01;      // m
+  double angle_step = 0.02;       // rad of j1 between predictions
+  double max_sweep = 0.9;         // rad of j1
+  double rim_margin = 0.05;       // m, every carried outline from the rim
+  double reach_distance = 0.22;   // m from the table centre where an object counts as out of the cluster
+  double min_gain = 0.04;         // m, summed over the objects
+  double sure_overlap = 0.6;      // of the two half extents, for a contact the score counts
+  int max_arm_checks = 60;        // candidates checked with the arm, best scored first
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClusterSweepOptions, pusher_half, lead_clearance, start_clearance,
+                                                min_radius, max_radius, radius_step, angle_step, max_sweep,
+                                                rim_margin, reach_distance, min_gain, sure_overlap, max_arm_checks)
+
+// The best cluster sweep from the base at `base_pose` (map frame, front-on: NudgeDockPose)
+// over all `objects` on the table (map frame).
+NudgePlan PlanClusterSweep(std::span<const perception::ObjectEstimate> objects, const TableEstimate& table,
+                           const Eigen::Vector3d& base_pose, const ArmMotionPlanner& planner,
+                           const JointVector& current, const ClusterSweepOptions& sweep = {},
+                           const PushOptions& push = {}, const NudgeOptions& options = {},
+                           const GraspOptions& grasp = {});
+
+// The best cluster sweep over the front-on docks at `bearings` (rad from the table centre),
+// candidates of every dock ranked together.
+NudgePlan ChooseClusterSweep(std::span<const perception::ObjectEstimate> objects, const TableEstimate& table,
+                             std::span<const double> bearings, const ArmMotionPlanner& planner,
+                             const JointVector& current, const ClusterSweepOptions& sweep = {},
+                             const PushOptions& push = {}, const NudgeOptions& options = {},
+                             const GraspOptions& grasp = {});
 
 // Open (a push: close), joint move to above the object (`to_above`, e.g. planner.JointMove(now, q_above)),
 // lower, sweep, back off, lift.

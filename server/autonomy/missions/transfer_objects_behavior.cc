@@ -254,7 +254,11 @@ void TransferObjectsBehavior::StartArm(ArmTask task, std::vector<ArmStep> steps)
     case ArmTask::kPlace: sub_phase_ = "placing"; break;
     case ArmTask::kHome: sub_phase_ = "stowing"; break;
     case ArmTask::kRecover: sub_phase_ = "recovering"; break;
-    case ArmTask::kNudge: sub_phase_ = "nudging"; break;
+    case ArmTask::kNudge:
+      sub_phase_ = nudge_kind_ == NudgeKind::kCage ? "nudging"
+                   : nudge_kind_ == NudgeKind::kPush ? "pushing"
+                                                     : "sweeping";
+      break;
     case ArmTask::kNudgeHome: sub_phase_ = "stowing"; break;
     case ArmTask::kCancelStow: sub_phase_ = "stowing (canceling)"; break;
     case ArmTask::kNone: break;
@@ -296,8 +300,58 @@ void TransferObjectsBehavior::NextItem() {
   progress_.item = std::min(done_items_ + 1, std::max(progress_.item_count, 1));
 }
 
+bool TransferObjectsBehavior::TryFrontGrasp(const TransferTickInput& input,
+                                            std::span<const perception::ObjectEstimate> objects,
+                                            std::span<const perception::ObjectEstimate> all,
+                                            std::span<const manipulation::ObjectChoice> choices) {
+  if (front_grasps_ >= options_.max_front_grasps || attempts_ >= options_.max_attempts) return false;
+  for (const manipulation::ObjectChoice& c : choices) {
+    // Every other object the scan sees, the ones given up on too: they are still there.
+    std::vector<perception::ObjectEstimate> others;
+    for (const perception::ObjectEstimate& o : all) {
+      if ((o.center - objects[c.index].center).norm() > 1e-6) others.push_back(o);
+    }
+    const manipulation::FrontGrasp f = manipulation::ChooseFrontGrasp(
+        objects[c.index], others, source_, planner_, input.sensors->arm.joints, options_.nudge, options_.grasp);
+    if (!f.ok) continue;
+    ++front_grasps_;
+    nudge_ = {};
+    nudge_object_ = objects[c.index];
+    nudge_others_ = std::move(others);
+    item_position_ = nudge_object_.center;
+    const double radius = options_.dock.standoff + options_.around_offset;
+    StartWaypoints(manipulation::AroundTable(source_, input.pose, f.base_pose, radius), AfterWaypoints::kFrontGrasp,
+                   input);
+    return true;
+  }
+  return false;
+}
+
+std::vector<double> TransferObjectsBehavior::FrontDockBearings(const mapping::Mapper& mapper) const {
+  const auto& costmap = mapper.costmap();
+  const double half_length = options_.nudge.base_front, half_width = 0.18;
+  std::vector<double> out;
+  const int n = std::max(1, options_.sweep_bearings);
+  for (int i = 0; i < n; ++i) {
+    const double bearing = WrapAngle(-std::numbers::pi + 2 * std::numbers::pi * i / n);
+    const Eigen::Vector3d base = manipulation::NudgeDockPose(source_, bearing, options_.nudge);
+    bool clear = true;
+    for (double x = -half_length; x <= half_length + 1e-9 && clear; x += 0.095) {
+      for (double y = -half_width; y <= half_width + 1e-9 && clear; y += 0.09) {
+        const Eigen::Vector2d p = manipulation::BaseToMap(base, {x, y, 0.0}).head<2>();
+        const double to_rim = (p - source_.center).norm() - source_.radius;
+        // Nearer something than the margin, and that something is not the table.
+        clear = costmap.DistanceAt(p) >= std::min(options_.sweep_wall_margin, to_rim - 0.05);
+      }
+    }
+    if (clear) out.push_back(bearing);
+  }
+  return out;
+}
+
 bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
-                                       std::span<const perception::ObjectEstimate> others) {
+                                       std::span<const perception::ObjectEstimate> others,
+                                       std::span<const perception::ObjectEstimate> all, const mapping::Mapper& mapper) {
   const int done = static_cast<int>(std::count_if(nudged_.begin(), nudged_.end(), [&](const Eigen::Vector3d& p) {
     return (p.head<2>() - object.center.head<2>()).norm() < 0.06;
   }));
@@ -320,10 +374,27 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
       ++pushes_;
     }
   }
+  nudge_kind_ = plan.closed_gripper ? NudgeKind::kPush : NudgeKind::kCage;
+  if (!plan.ok && sweeps_ < options_.max_cluster_sweeps) {
+    // Packed so that no object can leave alone: carry the cluster along.
+    const std::vector<double> bearings = FrontDockBearings(mapper);
+    plan = manipulation::ChooseClusterSweep(all, source_, bearings, planner_, input.sensors->arm.joints,
+                                            options_.cluster_sweep, options_.push, options_.nudge, options_.grasp);
+    if (!plan.ok) {
+      last_error_ += (last_error_.empty() ? "" : "; ") + std::string("no cluster sweep: ") + plan.reason;
+    } else {
+      ++sweeps_;
+      nudge_kind_ = NudgeKind::kClusterSweep;
+    }
+  }
   if (!plan.ok) return false;
   nudge_ = plan;
   nudge_object_ = object;
-  nudge_others_.assign(others.begin(), others.end());
+  if (nudge_kind_ == NudgeKind::kClusterSweep) {
+    nudge_others_.assign(all.begin(), all.end());
+  } else {
+    nudge_others_.assign(others.begin(), others.end());
+  }
   const double radius = options_.dock.standoff + options_.around_offset;
   StartWaypoints(manipulation::AroundTable(source_, input.pose, plan.base_pose, radius), AfterWaypoints::kNudge,
                  input);
@@ -349,18 +420,69 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
     StartScan(ScanPurpose::kSource, input);
     return;
   }
+  if (after_ == AfterWaypoints::kCarry) {
+    // Backed out from a front-on pick: plan the way to the target from here.
+    at_table_ = false;
+    const auto spot = manipulation::ChoosePlacementSpot(target_, placed_, input.pose.head<2>(), options_.placement);
+    const Eigen::Vector2d d = (spot ? *spot : input.pose.head<2>()) - target_.center;
+    TravelTo(Site::kTarget, std::atan2(d.y(), d.x()));
+    return;
+  }
+  if (after_ == AfterWaypoints::kFrontGrasp) {
+    // At the front-on dock: the grasp re-planned from the pose reached, between the others.
+    manipulation::GraspPlan g =
+        manipulation::PlanGrasp(nudge_object_, input.pose, source_, planner_, joints, options_.grasp);
+    manipulation::MotionResult to_pre;
+    if (g.ok) {
+      manipulation::ArmWorld world = WorldAt(input.pose, source_);
+      manipulation::AddObjectBoxes(nudge_others_, source_, input.pose, options_.grasp.base_size / 2,
+                                   options_.grasp.neighbour_margin, &world);
+      if (!manipulation::GraspClearsWorld(g, world, planner_)) {
+        g.ok = false;
+        g.reason = "the arm would hit another object";
+      }
+    }
+    if (g.ok) {
+      to_pre = planner_.JointMove(joints, g.q_pre, WorldAt(input.pose, source_, nudge_others_));
+      if (!to_pre.ok) g.reason = "no arm move to the pre-grasp: " + to_pre.error;
+    }
+    ++attempts_;
+    progress_.attempts = attempts_;
+    if (!g.ok || !to_pre.ok) {
+      last_error_ = "no grasp from the front-on dock reached: " + g.reason;
+      nudge_ = {};
+      LeaveNudgeDock(input);
+      return;
+    }
+    grasp_ = g;
+    grasp_lying_ = nudge_object_.posture == perception::ObjectPosture::kLying;
+    const Eigen::Vector2d d = nudge_object_.center.head<2>() - source_.center;
+    source_bearing_ = std::atan2(d.y(), d.x());
+    front_on_pick_ = true;
+    StartArm(ArmTask::kPick, manipulation::PickSteps(g, to_pre.trajectory));
+    return;
+  }
   if (after_ == AfterWaypoints::kSourceDock) {
     StartDocking(bearing_, input);
     staged_ = true;
     return;
   }
   // At the nudge dock: re-plan from the pose reached.
-  manipulation::NudgePlan plan =
-      nudge_.closed_gripper
-          ? manipulation::PlanPush(nudge_object_, nudge_others_, source_, input.pose, planner_, joints, options_.push,
-                                   options_.nudge, options_.grasp, options_.dock)
-          : manipulation::PlanNudge(nudge_object_, nudge_others_, source_, input.pose, planner_, joints,
+  manipulation::NudgePlan plan;
+  switch (nudge_kind_) {
+    case NudgeKind::kCage:
+      plan = manipulation::PlanNudge(nudge_object_, nudge_others_, source_, input.pose, planner_, joints,
+                                     options_.nudge, options_.grasp, options_.dock);
+      break;
+    case NudgeKind::kPush:
+      plan = manipulation::PlanPush(nudge_object_, nudge_others_, source_, input.pose, planner_, joints, options_.push,
                                     options_.nudge, options_.grasp, options_.dock);
+      break;
+    case NudgeKind::kClusterSweep:
+      plan = manipulation::PlanClusterSweep(nudge_others_, source_, input.pose, planner_, joints,
+                                            options_.cluster_sweep, options_.push, options_.nudge, options_.grasp);
+      break;
+  }
   manipulation::MotionResult to_above;
   if (plan.ok) {
     to_above = planner_.JointMove(joints, plan.q_above, WorldAt(input.pose, source_, nudge_others_));
@@ -389,7 +511,7 @@ void TransferObjectsBehavior::LeaveNudgeDock(const TransferTickInput& input) {
   StartWaypoints(std::move(w), AfterWaypoints::kSourceDock, input);
 }
 
-void TransferObjectsBehavior::Analyse(const TransferTickInput& input) {
+void TransferObjectsBehavior::Analyse(const TransferTickInput& input, const mapping::Mapper& mapper) {
   scan_cloud_ = perception::StitchClouds(clouds_, options_.stitch);
   manipulation::TableEstimate& t = table(site_);
   // The table as the scan shows it, also when the estimate is farther off than the table-top
@@ -424,13 +546,14 @@ void TransferObjectsBehavior::Analyse(const TransferTickInput& input) {
     return;
   }
   switch (purpose_) {
-    case ScanPurpose::kSource: AnalyseSource(input, a); break;
+    case ScanPurpose::kSource: AnalyseSource(input, a, mapper); break;
     case ScanPurpose::kTarget: AnalyseTarget(input, a); break;
     case ScanPurpose::kVerify: Verify(input, a); break;
   }
 }
 
-void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, const perception::TableAnalysis& a) {
+void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, const perception::TableAnalysis& a,
+                                            const mapping::Mapper& mapper) {
   const JointVector& joints = input.sensors->arm.joints;
   for (int guard = 0; guard < 64; ++guard) {
     std::vector<perception::ObjectEstimate> objects;
@@ -475,6 +598,7 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
         continue;
       }
     }
+    const bool retrying = item_position_.has_value();
     const perception::ObjectEstimate& object = objects[choice->index];
     item_position_ = object.center;
     double choice_bearing = choice->bearing;
@@ -493,8 +617,9 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
         for (size_t i = 0; i < objects.size(); ++i) {
           if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
         }
+        if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
         last_error_.clear();
-        if (TryNudge(input, object, others)) return;
+        if (TryNudge(input, object, others, a.objects, mapper)) return;
         const bool reach = choice->reason.find("reach") != std::string::npos;
         FailItem((reach ? "out of reach: " : "not graspable: ") + choice->reason +
                  (last_error_.empty() ? "" : "; " + last_error_));
@@ -506,8 +631,9 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
       for (size_t i = 0; i < objects.size(); ++i) {
         if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
       }
+      if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
       last_error_.clear();
-      if (TryNudge(input, object, others)) return;
+      if (TryNudge(input, object, others, a.objects, mapper)) return;
       FailItem("not graspable: " + choice->reason + (last_error_.empty() ? "" : "; " + last_error_));
       continue;
     }
@@ -644,14 +770,16 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   placed_.push_back(spot_);
   ObjectTransferReport r;
   r.index = static_cast<int>(reports_.size()) + 1;
-  r.moved = standing || (grasp_lying_ && there);
+  r.moved = there;
+  r.standing = standing;
   r.attempts = attempts_;
   r.spot = Eigen::Vector3d(spot_.x(), spot_.y(), target_.height);
   if (nearest) r.seen = ToObservedObject(*nearest, options_.analysis.object.base_size);
   if (!r.moved) {
-    r.reason = "released, but the scan does not show it standing at its spot";
+    r.reason = "released, but the scan does not show it at its spot";
   } else if (!standing) {
-    r.reason = "set down lying (picked lying; standing it up is not done yet)";
+    r.reason = grasp_lying_ ? "set down lying (picked lying; standing it up is not done yet)"
+                            : "at its spot, but not standing (it tipped when released)";
   }
   reports_.push_back(r);
   NextItem();
@@ -670,7 +798,10 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
     case ArmTask::kPick:
       if (ok) {
         holding_ = true;
-        const auto stow = manipulation::PlanStow(grasp_, planner_, joints, options_.grasp, options_.stow);
+        // Front-on, the stow pose lies over the table: clear it and the objects left there.
+        const auto stow = manipulation::PlanStow(
+            grasp_, planner_, joints, front_on_pick_ ? WorldAt(input.pose, source_, nudge_others_) : manipulation::ArmWorld{},
+            options_.grasp, options_.stow);
         if (!stow.ok) {
           Finish(BehaviorState::kFailed, "no stow pose for the held object: " + stow.error);
           return;
@@ -689,6 +820,17 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
       if (ok) {
         if (site_ == Site::kTarget && at_table_) {
           StartScan(ScanPurpose::kTarget, input);
+          return;
+        }
+        if (front_on_pick_) {
+          // Straight back out from the front-on dock before turning (a turn there sweeps the
+          // base's corners over the rim).
+          front_on_pick_ = false;
+          const double radius = options_.dock.standoff + options_.around_offset;
+          auto w = manipulation::AroundTable(source_, input.pose, input.pose, radius);
+          w.resize(1);
+          StartWaypoints(std::move(w), AfterWaypoints::kCarry, input);
+          sub_phase_ = "carrying";
           return;
         }
         const auto spot = manipulation::ChoosePlacementSpot(target_, placed_, input.pose.head<2>(), options_.placement);
@@ -736,6 +878,13 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
       } else {
         retry_offset_ = RetryOffset(attempts_, options_.retry_bearing_step);
         redocks_ = 0;
+      }
+      if (front_on_pick_) {
+        // Back round to a side-on dock; the scan there decides.
+        front_on_pick_ = false;
+        nudge_ = {};
+        LeaveNudgeDock(input);
+        return;
       }
       if (site_ == Site::kSource && at_table_) {
         StartScan(ScanPurpose::kSource, input);
@@ -978,7 +1127,7 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
           scan_requested_ = false;
           ++scan_index_;
           phase_time_ = input.time;
-          if (scan_index_ >= scans) Analyse(input);
+          if (scan_index_ >= scans) Analyse(input, mapper);
         } else if (input.time - phase_time_ > options_.depth_timeout) {
           scan_requested_ = false;
           phase_time_ = input.time;

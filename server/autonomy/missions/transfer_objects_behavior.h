@@ -111,6 +111,15 @@ struct TransferObjectsOptions {
   // transfer, tried when no grasp and no nudge is found; 0 disables them.
   manipulation::PushOptions push;
   int max_pushes = 8;
+  // Cluster sweeps (nudge_planner.h PlanClusterSweep: a closed-gripper sweep that carries a
+  // packed cluster along) per transfer, when no grasp, nudge or push is found; 0 disables.
+  manipulation::ClusterSweepOptions cluster_sweep;
+  int max_cluster_sweeps = 6;
+  // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
+  // than side-on) per transfer, for objects no side-on dock reaches; 0 disables them.
+  int max_front_grasps = 10;
+  int sweep_bearings = 32;        // front-on docks tried for a sweep, evenly round the table
+  double sweep_wall_margin = 0.10;  // m, such a dock's base footprint from anything but the table
   double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
   std::vector<double> staging_offsets = {0.35, 0.25, 0.45, 0.55};  // tried in order
   int staging_bearings = 8;       // other bearings tried each side, 0.2 rad apart
@@ -153,7 +162,8 @@ struct TransferObjectsOptions {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
                                                 docking_safety, dock_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
-                                                push, max_pushes,
+                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, max_front_grasps, sweep_bearings,
+                                                sweep_wall_margin,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
                                                 pan_tolerance, pan_timeout, depth_timeout, settle_speed,
@@ -194,7 +204,7 @@ class TransferObjectsBehavior {
 
  private:
   enum class Phase { kPlanning, kApproaching, kDocking, kScanning, kArm, kUndocking, kWaypoints, kDone };
-  enum class AfterWaypoints { kNudge, kSourceDock, kConfirmScan };
+  enum class AfterWaypoints { kNudge, kSourceDock, kConfirmScan, kFrontGrasp, kCarry };
   enum class Site { kSource, kTarget };
   enum class ArmTask { kNone, kPick, kStow, kPlace, kHome, kRecover, kNudge, kNudgeHome, kCancelStow };
   enum class ScanPurpose { kSource, kTarget, kVerify };
@@ -204,8 +214,9 @@ class TransferObjectsBehavior {
   bool PlanLeg(const TransferTickInput& input, const mapping::Mapper& mapper);
   void StartDocking(double bearing, const TransferTickInput& input);
   void StartScan(ScanPurpose purpose, const TransferTickInput& input);
-  void Analyse(const TransferTickInput& input);
-  void AnalyseSource(const TransferTickInput& input, const perception::TableAnalysis& a);
+  void Analyse(const TransferTickInput& input, const mapping::Mapper& mapper);
+  void AnalyseSource(const TransferTickInput& input, const perception::TableAnalysis& a,
+                     const mapping::Mapper& mapper);
   void AnalyseTarget(const TransferTickInput& input, const perception::TableAnalysis& a);
   void Verify(const TransferTickInput& input, const perception::TableAnalysis& a);
   void StartArm(ArmTask task, std::vector<manipulation::ArmStep> steps);
@@ -213,10 +224,21 @@ class TransferObjectsBehavior {
   void StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task);
   void FailItem(const std::string& reason);
   void NextItem();
-  // Starts a nudge of `object` when one is feasible, else a push out of its cluster (false
-  // when neither is, with the reason in last_error_).
+  // Starts a nudge of `object` when one is feasible, else a push out of its cluster, else a
+  // sweep through the whole cluster (`all`: every object the scan sees on the table; false
+  // when none is feasible, with the reason in last_error_).
   bool TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
-                std::span<const perception::ObjectEstimate> others);
+                std::span<const perception::ObjectEstimate> others, std::span<const perception::ObjectEstimate> all,
+                const mapping::Mapper& mapper);
+  // Starts the way to a front-on dock for the first of `choices` (into `objects`, most free
+  // first) that ChooseFrontGrasp can grasp between the rest of `all` (every object the scan
+  // sees); false when none can, or the budget is spent.
+  bool TryFrontGrasp(const TransferTickInput& input, std::span<const perception::ObjectEstimate> objects,
+                     std::span<const perception::ObjectEstimate> all,
+                     std::span<const manipulation::ObjectChoice> choices);
+  // Front-on dock bearings at the source table whose base footprint the costmap shows clear
+  // of everything but the table.
+  std::vector<double> FrontDockBearings(const mapping::Mapper& mapper) const;
   void StartWaypoints(std::vector<Eigen::Vector3d> waypoints, AfterWaypoints after, const TransferTickInput& input);
   void WaypointsDone(const TransferTickInput& input);
   void LeaveNudgeDock(const TransferTickInput& input);
@@ -296,6 +318,10 @@ class TransferObjectsBehavior {
   std::vector<perception::ObjectEstimate> nudge_others_;
   std::vector<Eigen::Vector3d> nudged_;  // predicted positions of nudged objects
   int pushes_ = 0;                       // pushes started in this transfer
+  int sweeps_ = 0;                       // cluster sweeps started in this transfer
+  int front_grasps_ = 0;                 // front-on docks gone to for a grasp in this transfer
+  bool front_on_pick_ = false;           // the arm task runs from a front-on dock
+  enum class NudgeKind { kCage, kPush, kClusterSweep } nudge_kind_ = NudgeKind::kCage;
   bool grasp_lying_ = false;             // the held object was picked lying (set down lying)
   bool confirming_ = false;  // the empty-table check from farther out is running
   bool confirmed_ = false;

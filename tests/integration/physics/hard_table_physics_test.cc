@@ -17,6 +17,7 @@
 #include "server/autonomy/manipulation/arm_sequence.h"
 #include "server/autonomy/manipulation/grasp_planner.h"
 #include "server/autonomy/manipulation/nudge_planner.h"
+#include "sim/scenario/generator.h"
 #include "tests/integration/physics/nudge_test_fixture.h"
 
 namespace youbot::autonomy::manipulation {
@@ -232,6 +233,101 @@ TEST_F(HardTablePhysicsTest, PicksTheFreeObjectsAndSetsThemApart) {
   for (const sim::ObjectTruth& o : world_->Truth().objects) EXPECT_FALSE(o.on_floor) << o.name;
 }
 
+
+// Cluster sweeps on the hard tables of the default house and generated houses 1-10 (base
+// teleports, estimates from the true poses): while nothing on the table is graspable
+// (side-on RankObjects or front-on ChooseFrontGrasp), the best cluster sweep over front-on
+// docks every 0.2 rad is run, up to four per table. Nothing may end on the floor; the
+// figures say how many tables end with a graspable object and how far the predictions were off.
+TEST_F(HardTablePhysicsTest, ClusterSweepsOpenThePackedTables) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  std::vector<double> bearings;
+  for (int i = 0; i < 32; ++i) bearings.push_back(-kPi + i * 2 * kPi / 32);
+  int tables = 0, opened = 0, sweeps = 0, stalled = 0, on_floor = 0;
+  for (int house = 0; house <= 10; ++house) {
+    if (house == 0) {
+      LoadDefaultHouse(sim::TableKind::kHard);
+    } else {
+      Load(sim::GenerateHouse(static_cast<uint32_t>(house)), sim::TableKind::kHard);
+    }
+    ASSERT_FALSE(HasFatalFailure());
+    Settle(20);
+    ++tables;
+    int graspable = 0;
+    for (int round = 0; round <= 4; ++round) {
+      std::vector<int> indices;
+      const std::vector<perception::ObjectEstimate> estimates = TableEstimates(&indices);
+      const JointVector home = io_->Tick().arm.joints;
+      graspable = 0;
+      for (const ObjectChoice& c : RankObjects(estimates, table_, planner, home)) {
+        std::vector<perception::ObjectEstimate> others;
+        for (size_t j = 0; j < estimates.size(); ++j) {
+          if (static_cast<int>(j) != c.index) others.push_back(estimates[j]);
+        }
+        graspable += c.graspable || ChooseFrontGrasp(estimates[c.index], others, table_, planner, home).ok;
+      }
+      if (graspable > 0 || round == 4) break;
+      const NudgePlan plan = ChooseClusterSweep(estimates, table_, bearings, planner, home);
+      if (!plan.ok) {
+        std::printf("house %d round %d: %s\n", house, round, plan.reason.c_str());
+        break;
+      }
+      const sim::GroundTruth before = world_->Truth();
+      Teleport(plan.base_pose);
+      Settle(5);
+      // As the behaviour does: the steps, and whatever happened the arm straight up after.
+      const MotionResult to_above = planner.JointMove(io_->Tick().arm.joints, plan.q_above, WorldAt(plan.base_pose));
+      ASSERT_TRUE(to_above.ok) << to_above.error;
+      ArmSequence steps(NudgeSteps(plan, to_above.trajectory));
+      if (Run(&steps, 60.0) != SequenceState::kDone) {
+        std::printf("house %d round %d: the sweep stopped: %s\n", house, round, steps.error().c_str());
+        ++stalled;
+      }
+      const JointVector q = io_->Tick().arm.joints;
+      const MotionResult up = planner.CartesianMove(q, [&] {
+        GripperPose p = k.Forward(q);
+        p.position.z() += 0.08;
+        return p;
+      }(), WorldAt(plan.base_pose));
+      ArmStep rise;
+      rise.kind = ArmStep::Kind::kTrajectory;
+      rise.name = "up";
+      rise.trajectory = up.ok ? up.trajectory : JointTrajectory{};
+      if (up.ok) {
+        ArmSequence raise({rise});
+        Run(&raise, 20.0);
+      }
+      Settle(20);
+      ++sweeps;
+      const sim::GroundTruth after = world_->Truth();
+      std::string moved;
+      for (size_t i = 0; i < indices.size(); ++i) {
+        const sim::ObjectTruth& a = after.objects[indices[i]];
+        const double d = (a.position - before.objects[indices[i]].position).head<2>().norm();
+        if (d < 0.005) continue;
+        char line[160];
+        std::snprintf(line, sizeof line, " %s %.3f->%.3f m%s%s", a.name.c_str(),
+                      FromCentre(before.objects[indices[i]].position), FromCentre(a.position),
+                      a.tilt > 0.17 && before.objects[indices[i]].tilt < 0.17 ? " (tipped)" : "",
+                      a.on_floor ? " ON THE FLOOR" : "");
+        moved += line;
+      }
+      std::printf("house %d round %d: sweep %.1f deg, %zu carried (predicted), expected %.3f m out;%s\n", house, round,
+                  plan.sweep * 180 / kPi, plan.carried.size(), plan.expected_distance, moved.c_str());
+      for (const sim::ObjectTruth& o : after.objects) {
+        EXPECT_FALSE(o.on_floor) << "house " << house << " " << o.name;
+        on_floor += o.on_floor;
+      }
+    }
+    opened += graspable > 0;
+    std::printf("house %d: %d graspable after the sweeps\n", house, graspable);
+  }
+  std::printf("tables with a graspable object: %d of %d after %d sweeps (%d stopped short); on the floor %d\n", opened,
+              tables, sweeps, stalled, on_floor);
+  // Measured: 9 of 11 (before any sweep: none; the cluster sits where no dock reaches).
+  EXPECT_GE(opened, 8);
+}
 
 }  // namespace
 }  // namespace youbot::autonomy::manipulation

@@ -8,6 +8,7 @@
 // Each object reported moved carries the spot it was set down at and the verifying scan's
 // estimate (map frame, placed in the world by the autonomy's map_in_world); both must lie
 // near the true final position of the object that ended nearest the spot.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,7 +38,8 @@ struct Outcome {
   int on_target = 0;  // any posture
   int on_floor = 0;
   int still_on_source = 0;
-  int reported_moved = 0;
+  int reported_moved = 0;    // on the target, any posture
+  int reported_standing = 0;
   double explore_time = 0.0, identify_time = 0.0, transfer_time = 0.0;
   std::vector<autonomy::ObjectTransferReport> reports;
   // Per report released on the target: the reported spot and the scan estimate (world
@@ -62,20 +64,42 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
     if (t.kind == sim::TableKind::kEmpty) target_name = t.name;
   }
   sim::SimRobotIO io(*world);
-  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways);
+  // YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the autonomy for figure runs.
+  const char* options_json = std::getenv("YOUBOT_AUTONOMY_OPTIONS");
+  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways, options_json ? options_json : "{}");
   enum class Stage { kExplore, kIdentify, kTransfer } stage = Stage::kExplore;
   double stage_start = 0.0;
   std::string last_phase;
+  std::vector<std::string> fallen;
+  std::map<std::string, sim::ObjectTruth> on_a_table;  // each object's last truth on a table
+  long ticks = 0;
   a.StartExplore({});
   while (!world->diverged()) {
     const autonomy::SensorFrame& sensors = io.Tick();
     a.Observe(sensors);
     io.Command(a.Act(sensors));
     const autonomy::BehaviorStatus& st = a.status();
+    if (stage == Stage::kTransfer && ++ticks % 10 == 0) {
+      for (const sim::ObjectTruth& t : world->Truth().objects) {
+        if (!t.on_table.empty()) on_a_table[t.name] = t;
+      }
+    }
     if (stage == Stage::kTransfer && st.phase != last_phase) {
       const autonomy::TransferProgress p = a.transfer_progress();
       std::printf("  %7.1f s  %-22s item %d/%d attempt %d\n", world->time(), st.phase.c_str(), p.item, p.item_count,
                   p.attempts);
+      for (const sim::ObjectTruth& t : world->Truth().objects) {  // diagnostics: when something falls
+        if (t.on_floor && std::find(fallen.begin(), fallen.end(), t.name) == fallen.end()) {
+          const sim::ObjectTruth& was = on_a_table[t.name];
+          double from_centre = -1.0;
+          for (const sim::Table& table : scenario.tables) {
+            if (table.name == was.on_table) from_centre = (was.position.head<2>() - table.center).norm();
+          }
+          std::printf("             %s fell to the floor during '%s' (last on '%s' %.3f m from its centre, tilt %.0f deg)\n",
+                      t.name.c_str(), last_phase.c_str(), was.on_table.c_str(), from_centre, was.tilt * 180 / kPi);
+          fallen.push_back(t.name);
+        }
+      }
       if (last_phase == "verifying") {  // diagnostics: what the target holds now
         for (const sim::ObjectTruth& t : world->Truth().objects) {
           if (t.on_table == target_name) {
@@ -128,7 +152,10 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
   }
   out.ran = true;
   out.reports = a.transfers();
-  for (const auto& r : out.reports) out.reported_moved += r.moved ? 1 : 0;
+  for (const auto& r : out.reports) {
+    out.reported_moved += r.moved ? 1 : 0;
+    out.reported_standing += r.moved && r.standing ? 1 : 0;
+  }
   // Let everything come to rest, then score.
   for (int i = 0; i < 20; ++i) {
     io.Tick();
@@ -173,9 +200,9 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
 
 void Print(const char* house, const Outcome& o) {
   std::printf("%s: explore %.1f s, identify %.1f s, transfer %.1f s of sim time; %d of %d objects on the target "
-              "standing (%d in any posture), %d still on the source, %d on the floor; reported moved %d\n",
+              "standing (%d in any posture), %d still on the source, %d on the floor; reported moved %d (%d standing)\n",
               house, o.explore_time, o.identify_time, o.transfer_time, o.on_target_standing, o.source_objects,
-              o.on_target, o.still_on_source, o.on_floor, o.reported_moved);
+              o.on_target, o.still_on_source, o.on_floor, o.reported_moved, o.reported_standing);
   for (size_t i = 0; i < o.reports.size(); ++i) {
     const auto& r = o.reports[i];
     std::printf("  object %d: %s after %d attempt(s)%s%s\n", r.index, r.moved ? "moved" : "not moved", r.attempts,
@@ -197,7 +224,8 @@ TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfTheDefaultHouse) {
   EXPECT_EQ(o.state, autonomy::BehaviorState::kSucceeded) << o.error;
   EXPECT_EQ(o.on_floor, 0);
   EXPECT_EQ(o.on_target_standing + o.still_on_source, o.source_objects);
-  EXPECT_EQ(o.reported_moved, o.on_target_standing);
+  EXPECT_EQ(o.reported_moved, o.on_target);
+  EXPECT_EQ(o.reported_standing, o.on_target_standing);
   // All five, including the one 5 cm from the centre (out of reach from any side-on dock
   // until it is nudged outwards).
   EXPECT_EQ(o.on_target_standing, o.source_objects);
@@ -229,7 +257,8 @@ TEST(TransferBehaviorPhysicsTest, GeneratedHousesFromTheEnvironment) {
     ASSERT_TRUE(o.ran) << "seed " << seed << ": " << o.failure;
     Print(("seed " + std::to_string(seed)).c_str(), o);
     EXPECT_EQ(o.on_floor, 0) << "seed " << seed;
-    EXPECT_EQ(o.reported_moved, o.on_target_standing) << "seed " << seed;
+    EXPECT_EQ(o.reported_moved, o.on_target) << "seed " << seed;
+    EXPECT_EQ(o.reported_standing, o.on_target_standing) << "seed " << seed;
     if (end == std::string::npos) break;
     start = end + 1;
   }
@@ -258,7 +287,8 @@ TEST(TransferBehaviorPhysicsTest, HardTablesFromTheEnvironment) {
     ASSERT_TRUE(o.ran) << house << ": " << o.failure;
     Print(("hard table, " + house).c_str(), o);
     EXPECT_EQ(o.on_floor, 0) << house;
-    EXPECT_LE(o.reported_moved, o.on_target) << house;
+    EXPECT_EQ(o.reported_moved, o.on_target) << house;
+    EXPECT_EQ(o.reported_standing, o.on_target_standing) << house;
     if (end == std::string::npos) break;
     start = end + 1;
   }

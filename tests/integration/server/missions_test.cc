@@ -328,14 +328,17 @@ TEST(ResolveTransfer, KindsAndIdsAgainstTheIdentification) {
 
 TEST(TransferResult, CountsMovedAndFailed) {
   std::vector<autonomy::ObjectTransferReport> objects(3);
-  objects[0] = {1, true, "", 1, std::nullopt, std::nullopt};
-  objects[1] = {2, false, "out of reach", 0, std::nullopt, std::nullopt};
-  objects[2] = {3, true, "", 2, std::nullopt, std::nullopt};
+  objects[0] = {1, true, "", 1, std::nullopt, std::nullopt, true};
+  objects[1] = {2, false, "out of reach", 0, std::nullopt, std::nullopt, false};
+  objects[2] = {3, true, "set down lying", 2, std::nullopt, std::nullopt, false};
   v1::TransferObjectsResult r;
   server::ToProto(objects, &r);
   ASSERT_EQ(r.objects_size(), 3);
   EXPECT_EQ(r.moved(), 2u);
   EXPECT_EQ(r.failed(), 1u);
+  EXPECT_EQ(r.standing(), 1u);
+  EXPECT_TRUE(r.objects(0).standing());
+  EXPECT_FALSE(r.objects(2).standing());
   EXPECT_EQ(r.objects(1).reason(), "out of reach");
   EXPECT_EQ(r.objects(2).attempts(), 2u);
   server::ToProto(objects, &r);  // a refresh replaces, never appends
@@ -344,17 +347,17 @@ TEST(TransferResult, CountsMovedAndFailed) {
 
 TEST(TransferResult, CarriesWhereEachObjectWasSetDown) {
   std::vector<autonomy::ObjectTransferReport> objects(3);
-  objects[0] = {1, true, "", 1, std::nullopt, std::nullopt};
+  objects[0] = {1, true, "", 1, std::nullopt, std::nullopt, true};
   objects[0].spot = Eigen::Vector3d(1.25, -0.5, 0.185);
   autonomy::ObservedObjectReport seen;
   seen.center = {1.26, -0.49, 0.245};
   seen.size = {0.05, 0.05, 0.12};
   seen.shape = autonomy::ObjectShapeGuess::kCylinder;
   objects[0].seen = seen;
-  objects[1] = {2, false, "released, but the scan does not show it standing at its spot", 1, std::nullopt,
-                std::nullopt};
+  objects[1] = {2, false, "released, but the scan does not show it at its spot", 1, std::nullopt, std::nullopt,
+                false};
   objects[1].spot = Eigen::Vector3d(1.4, -0.6, 0.185);
-  objects[2] = {3, false, "out of reach", 0, std::nullopt, std::nullopt};
+  objects[2] = {3, false, "out of reach", 0, std::nullopt, std::nullopt, false};
   v1::TransferObjectsResult r;
   server::ToProto(objects, &r);
   ASSERT_EQ(r.objects_size(), 3);

@@ -2,8 +2,9 @@
 // API's checks against the identified tables (an unknown id names the field and the known
 // ids; source and target the same table), the tables in streamed map snapshots, and the
 // transfer from the easy table, checked against ground truth for its wiring: the result
-// lists each object of the easy table, its "moved" count equals the objects standing on
-// the target (tilt < 10 deg), each object not moved has a reason, none is on the floor.
+// lists each object of the easy table, its "moved" count equals the objects on the target
+// and its "standing" count the ones standing there (tilt < 10 deg), each object not moved
+// has a reason, none is on the floor.
 // Then a transfer back, from the target table (the objects just moved stand apart there)
 // to the easy one by their ids, cancelled at its first grasp attempt, goes CANCELING while
 // the arm is made safe, then CANCELED. (It was a transfer from the hard table, whose
@@ -119,13 +120,15 @@ TEST_F(ServerTest, TransferObjectsFromTheEasyTableOnTheDefaultHouse) {
   }
 
   const v1::GroundTruth after = Truth();
-  int on_target = 0;
+  int on_target = 0, standing = 0;
   for (const auto& o : after.objects()) {
     EXPECT_FALSE(o.on_floor()) << o.name();
-    if (o.on_table() == empty_truth && o.tilt() < kMaxTilt) ++on_target;
+    if (o.on_table() == empty_truth) ++on_target;
+    if (o.on_table() == empty_truth && o.tilt() < kMaxTilt) ++standing;
   }
   EXPECT_EQ(static_cast<uint32_t>(on_target), done.transfer_objects().moved());
-  std::printf("transfer: %d of %d easy-table objects standing on the target\n", on_target, on_easy);
+  EXPECT_EQ(static_cast<uint32_t>(standing), done.transfer_objects().standing());
+  std::printf("transfer: %d of %d easy-table objects on the target, %d standing\n", on_target, on_easy, standing);
 
   // Cancel mid-transfer: CANCELING while the arm is made safe, with the base at rest, then
   // CANCELED; nothing falls.

@@ -1,7 +1,8 @@
 // The hard-table tools on a synthetic packed cluster (the default house's hard table, its
 // objects relative to the table centre): the closed-gripper push (PlanPush / ChoosePush),
 // the grasp from a front-on dock (ChooseFrontGrasp) and the set-down as grasped
-// (PlanPlaceAsGrasped) for lying objects, and the closed pads in the arm's collision model.
+// (PlanPlaceAsGrasped) for lying objects, the sweep that carries a whole cluster
+// (ChooseClusterSweep), and the closed pads in the arm's collision model.
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -162,6 +163,78 @@ TEST(PushOptionsJson, ReadsFieldsKeepsDefaultsAndRejectsUnknownKeys) {
   EXPECT_DOUBLE_EQ(o.free_clearance, PushOptions{}.free_clearance);
   EXPECT_FALSE(LoadOptions(nlohmann::json::parse(R"({"max_swep": 0.5})"), &o, &error));
   EXPECT_NE(error.find("max_swep"), std::string::npos);
+}
+
+std::vector<double> EveryTenthOfARadian() {
+  std::vector<double> b;
+  for (int i = 0; i < 63; ++i) b.push_back(-kPi + 0.1 * i);
+  return b;
+}
+
+TEST(ClusterSweep, CarriesAPackedClusterNoSinglePushFreesOutwardsAndKeepsItOnTheTable) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  const Cluster c;
+  const std::vector<ObjectEstimate> all = {c.purple, c.cyan, c.pink, c.white};
+  // Premise: the purple cylinder near the centre has no push and no grasp.
+  const std::vector<ObjectEstimate> others = {c.cyan, c.pink, c.white};
+  ASSERT_FALSE(ChoosePush(c.purple, others, kTable, planner, kHome).ok);
+  ASSERT_FALSE(ChooseFrontGrasp(c.purple, others, kTable, planner, kHome).ok);
+  const NudgePlan plan = ChooseClusterSweep(all, kTable, EveryTenthOfARadian(), planner, kHome);
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_TRUE(plan.closed_gripper);
+  ASSERT_FALSE(plan.carried.empty());
+  // Every carried object ends inside the rim (its outline rim_margin in), and together they gain.
+  const ClusterSweepOptions options;
+  for (const ObjectEstimate& o : plan.carried) {
+    EXPECT_LE((o.center.head<2>() - kTable.center).norm() + 0.025 * std::sqrt(2.0),
+              kTable.radius - options.rim_margin + 0.03);
+  }
+  EXPECT_GT(plan.expected_distance, 0.15);
+  // Only j1 turns while sweeping; every pose within the limits, clear of the robot and the table.
+  for (const JointVector& q : plan.sweeping.points) {
+    for (int i = 1; i < 5; ++i) EXPECT_NEAR(q[i], plan.sweeping.points.front()[i], 1e-12);
+  }
+  ArmWorld w;
+  w.robot = RobotBody();
+  w.gripper_closed = true;
+  w.tables.push_back({MapToBase(plan.base_pose, {kTable.center.x(), kTable.center.y(), 0}).head<2>(), kTable.radius,
+                      kTable.height});
+  for (const JointTrajectory* t : {&plan.lowering, &plan.sweeping, &plan.backing, &plan.lifting}) {
+    for (const JointVector& q : t->points) {
+      EXPECT_TRUE(k.WithinLimits(q));
+      EXPECT_FALSE(planner.Collision(q, w).has_value());
+    }
+  }
+  // The pads come down in free space: the lowering clears every object.
+  AddObjectBoxes(all, kTable, plan.base_pose, 0.025, 0.0, &w);
+  for (const JointVector& q : plan.lowering.points) EXPECT_FALSE(planner.Collision(q, w).has_value());
+}
+
+TEST(ClusterSweep, NothingToGainOrNowhereToGoIsRefusedWithAReason) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  EXPECT_FALSE(ChooseClusterSweep({}, kTable, EveryTenthOfARadian(), planner, kHome).ok);
+  // Objects already out of the cluster region: nothing gains.
+  const std::vector<ObjectEstimate> out = {Standing(0.25, 0.0, 0.09, ObjectShape::kBox, 0.0),
+                                           Standing(-0.25, 0.05, 0.09, ObjectShape::kCylinder, 0.0)};
+  const NudgePlan none = ChooseClusterSweep(out, kTable, EveryTenthOfARadian(), planner, kHome);
+  EXPECT_FALSE(none.ok);
+  EXPECT_FALSE(none.reason.empty());
+  // No dock to sweep from.
+  const Cluster c;
+  const std::vector<ObjectEstimate> all = {c.purple, c.cyan, c.pink, c.white};
+  EXPECT_FALSE(ChooseClusterSweep(all, kTable, {}, planner, kHome).ok);
+}
+
+TEST(ClusterSweepOptionsJson, ReadsFieldsKeepsDefaultsAndRejectsUnknownKeys) {
+  ClusterSweepOptions o;
+  std::string error;
+  ASSERT_TRUE(LoadOptions(nlohmann::json::parse(R"({"rim_margin": 0.07, "max_arm_checks": 5})"), &o, &error)) << error;
+  EXPECT_DOUBLE_EQ(o.rim_margin, 0.07);
+  EXPECT_EQ(o.max_arm_checks, 5);
+  EXPECT_DOUBLE_EQ(o.min_gain, ClusterSweepOptions{}.min_gain);
+  EXPECT_FALSE(LoadOptions(nlohmann::json::parse(R"({"rim_marign": 0.07})"), &o, &error));
 }
 
 }  // namespace
