@@ -186,10 +186,13 @@ GraspPlan PlanGrasp(const ObjectEstimate& object, const Eigen::Vector3d& base_po
   });
   std::vector<Candidate> candidates;
   for (double pitch : pitches) {
-    // Grasp centre: grip_depth below the top, fingertips clear of the table.
+    // Grasp centre: grip_depth below the top (a lying object: lying_grip above its middle,
+    // where a cylinder is widest and the pads cover most of a box's side faces), fingertips
+    // clear of the table.
     const double tip_drop = options.pad_half_length * std::fabs(std::cos(pitch)) +
                             options.pad_half_width * std::fabs(std::sin(pitch));
-    const double z = std::max(o.top - options.grip_depth, table.height + options.tip_clearance + tip_drop);
+    const double grip = standing ? o.top - options.grip_depth : 0.5 * (o.top + table.height) + options.lying_grip;
+    const double z = std::max(grip, table.height + options.tip_clearance + tip_drop);
     if (z > o.top - 0.004) continue;  // too short to grip
     // Lying objects may be gripped off their middle along the axis, so a pitched palm
     // clears the part of the object under it.

@@ -83,6 +83,7 @@ struct GraspOptions {
   double min_top_pitch = 2.0;       // rad (115 deg)
   double pitch_step = 0.0873;       // rad (5 deg)
   double grip_depth = 0.008;        // m of the object above the grasp centre
+  double lying_grip = 0.005;        // m, grasp centre above a lying object's middle
   double tip_clearance = 0.008;     // m between the fingertips and the table top
   double pad_half_length = 0.0225;  // m, finger pad, grasp centre to tip along the axis
   double pad_half_width = 0.011;    // m, finger pad across

@@ -32,7 +32,8 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraspOptions, base_size, preferr
                                                 palm_clearance, approach_distance, max_face_misalignment,
                                                 lift_height, lift_clear, lift_pull, side_min_height, side_box_alignment, allow_side,
                                                 max_opening, opening_margin, closed_gap, held_tolerance,
-                                                place_clearance, limit_margin, allow_flip, neighbour_margin)
+                                                place_clearance, limit_margin, allow_flip, neighbour_margin,
+                                                lying_grip)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StowOptions, min_reach, max_reach, min_height, max_height, step)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlacementOptions, rim_margin, spacing, ring_step, min_ring_radius)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ArmSequenceOptions, settle_tolerance, settle_timeout, gripper_time, grasp)

@@ -300,6 +300,27 @@ void TransferObjectsBehavior::NextItem() {
   progress_.item = std::min(done_items_ + 1, std::max(progress_.item_count, 1));
 }
 
+manipulation::MotionResult TransferObjectsBehavior::ToPreGrasp(const TransferTickInput& input,
+                                                              std::span<const perception::ObjectEstimate> others,
+                                                              bool between_neighbours,
+                                                              manipulation::GraspPlan* g) const {
+  manipulation::MotionResult to_pre;
+  if (!g->ok) return to_pre;
+  if (between_neighbours) {
+    manipulation::ArmWorld world = WorldAt(input.pose, source_);
+    manipulation::AddObjectBoxes(others, source_, input.pose, options_.grasp.base_size / 2,
+                                 options_.grasp.neighbour_margin, &world);
+    if (!manipulation::GraspClearsWorld(*g, world, planner_)) {
+      g->ok = false;
+      g->reason = "the arm would hit another object";
+      return to_pre;
+    }
+  }
+  to_pre = planner_.JointMove(input.sensors->arm.joints, g->q_pre, WorldAt(input.pose, source_, others));
+  if (!to_pre.ok) g->reason = "no arm move to the pre-grasp: " + to_pre.error;
+  return to_pre;
+}
+
 bool TransferObjectsBehavior::TryFrontGrasp(const TransferTickInput& input,
                                             std::span<const perception::ObjectEstimate> objects,
                                             std::span<const perception::ObjectEstimate> all,
@@ -432,20 +453,7 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
     // At the front-on dock: the grasp re-planned from the pose reached, between the others.
     manipulation::GraspPlan g =
         manipulation::PlanGrasp(nudge_object_, input.pose, source_, planner_, joints, options_.grasp);
-    manipulation::MotionResult to_pre;
-    if (g.ok) {
-      manipulation::ArmWorld world = WorldAt(input.pose, source_);
-      manipulation::AddObjectBoxes(nudge_others_, source_, input.pose, options_.grasp.base_size / 2,
-                                   options_.grasp.neighbour_margin, &world);
-      if (!manipulation::GraspClearsWorld(g, world, planner_)) {
-        g.ok = false;
-        g.reason = "the arm would hit another object";
-      }
-    }
-    if (g.ok) {
-      to_pre = planner_.JointMove(joints, g.q_pre, WorldAt(input.pose, source_, nudge_others_));
-      if (!to_pre.ok) g.reason = "no arm move to the pre-grasp: " + to_pre.error;
-    }
+    const manipulation::MotionResult to_pre = ToPreGrasp(input, nudge_others_, true, &g);
     ++attempts_;
     progress_.attempts = attempts_;
     if (!g.ok || !to_pre.ok) {
@@ -648,27 +656,13 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
       return;
     }
     manipulation::GraspPlan g = manipulation::PlanGrasp(object, input.pose, source_, planner_, joints, options_.grasp);
-    manipulation::MotionResult to_pre;
-    if (g.ok) {
-      std::vector<perception::ObjectEstimate> others;
-      for (size_t i = 0; i < objects.size(); ++i) {
-        if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
-      }
-      if (choice->clearance < options_.min_clearance) {
-        // Packed in: the grasp from the pose reached must pass between the neighbours too.
-        manipulation::ArmWorld world = WorldAt(input.pose, source_);
-        manipulation::AddObjectBoxes(others, source_, input.pose, options_.grasp.base_size / 2,
-                                     options_.grasp.neighbour_margin, &world);
-        if (!manipulation::GraspClearsWorld(g, world, planner_)) {
-          g.ok = false;
-          g.reason = "the arm would hit another object";
-        }
-      }
-      if (g.ok) {
-        to_pre = planner_.JointMove(joints, g.q_pre, WorldAt(input.pose, source_, others));
-        if (!to_pre.ok) g.reason = "no arm move to the pre-grasp: " + to_pre.error;
-      }
+    std::vector<perception::ObjectEstimate> others;
+    for (size_t i = 0; i < objects.size(); ++i) {
+      if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
     }
+    // Packed in: the grasp from the pose reached must pass between the neighbours too.
+    const manipulation::MotionResult to_pre =
+        ToPreGrasp(input, others, choice->clearance < options_.min_clearance, &g);
     ++attempts_;
     progress_.attempts = attempts_;
     if (!g.ok || !to_pre.ok) {
@@ -710,9 +704,12 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
     there.push_back(e);
   }
   const manipulation::ArmWorld objects_world = WorldAt(input.pose, target_, there);
+  // A lying object may roll a few centimetres when released: its spots keep farther in.
+  manipulation::PlacementOptions placement = options_.placement;
+  if (grasp_lying_) placement.rim_margin = std::max(placement.rim_margin, options_.lying_rim_margin);
   std::string unverified;  // why the last spot the scan did not confirm was refused
   for (int i = 0; i < options_.max_place_spots; ++i) {
-    const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, options_.placement);
+    const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, placement);
     if (!spot) break;
     // Never open the gripper above anything but the table top this scan sees.
     const SpotCheck check = CheckSpot(scan_cloud_, *spot, target_.height, table_consistent_, options_.table_check);
@@ -743,7 +740,7 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
     const auto spot = manipulation::ChoosePlacementSpot(target_, occupied, target_.center +
                                                                                 2.0 * Eigen::Vector2d(std::cos(bearing_ + 0.7 * place_redocks_),
                                                                                                       std::sin(bearing_ + 0.7 * place_redocks_)),
-                                                        options_.placement);
+                                                        placement);
     if (spot) {
       const Eigen::Vector2d d = *spot - target_.center;
       StartDocking(std::atan2(d.y(), d.x()), input);
@@ -767,6 +764,13 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
     }
     if (d < 0.5 * options_.placement.spacing && (!nearest || d < (nearest->center.head<2>() - spot_).norm())) nearest = &o;
   }
+  // A lying object set down lying may roll off its spot: nearer this spot than any other.
+  bool rolled = false;
+  if (!there && grasp_lying_ && nearest && nearest->posture != perception::ObjectPosture::kStanding) {
+    there = rolled = std::none_of(placed_.begin(), placed_.end(), [&](const Eigen::Vector2d& p) {
+      return (nearest->center.head<2>() - p).norm() < (nearest->center.head<2>() - spot_).norm();
+    });
+  }
   placed_.push_back(spot_);
   ObjectTransferReport r;
   r.index = static_cast<int>(reports_.size()) + 1;
@@ -780,6 +784,7 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   } else if (!standing) {
     r.reason = grasp_lying_ ? "set down lying (picked lying; standing it up is not done yet)"
                             : "at its spot, but not standing (it tipped when released)";
+    if (rolled) r.reason += "; it rolled " + std::to_string(static_cast<int>(std::round(1e3 * (nearest->center.head<2>() - spot_).norm()))) + " mm off its spot";
   }
   reports_.push_back(r);
   NextItem();
@@ -798,10 +803,22 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
     case ArmTask::kPick:
       if (ok) {
         holding_ = true;
-        // Front-on, the stow pose lies over the table: clear it and the objects left there.
-        const auto stow = manipulation::PlanStow(
-            grasp_, planner_, joints, front_on_pick_ ? WorldAt(input.pose, source_, nudge_others_) : manipulation::ArmWorld{},
-            options_.grasp, options_.stow);
+        // Front-on, the stow pose lies over the table: clear it and the objects left there,
+        // from higher up when the move from the lift pose passes too near a neighbour.
+        const manipulation::ArmWorld world =
+            front_on_pick_ ? WorldAt(input.pose, source_, nudge_others_) : manipulation::ArmWorld{};
+        std::vector<ArmStep> steps;
+        auto stow = manipulation::PlanStow(grasp_, planner_, joints, world, options_.grasp, options_.stow);
+        if (!stow.ok && front_on_pick_) {
+          manipulation::GripperPose up = kinematics_.Forward(joints);
+          up.position.z() += options_.front_stow_rise;
+          const auto rise = planner_.CartesianMove(joints, up, world, manipulation::GraspIk(options_.grasp, true));
+          if (rise.ok) {
+            stow = manipulation::PlanStow(grasp_, planner_, rise.trajectory.points.back(), world, options_.grasp,
+                                          options_.stow);
+            if (stow.ok) steps.push_back(TrajectoryStep("rise", rise.trajectory));
+          }
+        }
         if (!stow.ok) {
           Finish(BehaviorState::kFailed, "no stow pose for the held object: " + stow.error);
           return;
@@ -810,7 +827,9 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
         check.kind = ArmStep::Kind::kCheckHeld;
         check.name = "still held";
         check.grasp = grasp_;
-        StartArm(ArmTask::kStow, {TrajectoryStep("stow", stow.trajectory), check});
+        steps.push_back(TrajectoryStep("stow", stow.trajectory));
+        steps.push_back(check);
+        StartArm(ArmTask::kStow, std::move(steps));
         return;
       }
       last_error_ = error;
@@ -1070,7 +1089,11 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
         waypoint_ = waypoints_.size();
         break;
       }
-      command.base = manipulation::DockVelocity(input.pose, waypoints_[waypoint_], options_.dock_control);
+      // Holding an object picked front-on, the base backs out gently: the pads squeeze across
+      // the base's y axis, so only friction holds the object against x accelerations.
+      command.base = manipulation::DockVelocity(input.pose, waypoints_[waypoint_],
+                                                after_ == AfterWaypoints::kCarry ? options_.carry_control
+                                                                                 : options_.dock_control);
       break;
     }
     case Phase::kDocking: {

@@ -44,6 +44,12 @@
 // re-planned from the pose reached, NudgeSteps run, the arm goes home, the base returns to
 // a side-on dock and re-scans. At most max_nudges per object; an object still out of reach
 // (or with no feasible nudge) is reported "out of reach" with the reason.
+// Before that, an object no side-on dock can grasp is tried from a front-on dock
+// (ChooseFrontGrasp: round to it, re-plan from the pose reached, pick, stow clear of the
+// table, back straight out gently, carry). After a nudge, a push out of a packed cluster
+// (ChoosePush), then, when no object can leave the cluster alone, a cluster sweep
+// (ChooseClusterSweep over the front-on docks the costmap shows clear), each within its
+// budget per transfer; the scan afterwards decides again.
 //
 // Cancel(): the base gets zero velocity at once. The arm is made safe first: a held
 // object stays held and goes to the stow pose, an empty gripper opens and the arm goes
@@ -98,6 +104,9 @@ struct TransferObjectsOptions {
   manipulation::DockOptions dock = {0.60};  // standoff: 2 cm between the base side and the rim
   control::SafetyOptions docking_safety = DockingSafety();  // in docking and undocking moves
   manipulation::DockControlOptions dock_control;
+  // Backing straight out from a front-on dock with a held object (lying objects slipped out
+  // of the pads at dock_control's speed).
+  manipulation::DockControlOptions carry_control = {0.6, 1.0, 0.05, 0.015, 0.2};
   manipulation::GraspOptions grasp;
   manipulation::StowOptions stow;
   manipulation::PlacementOptions placement = {0.08, 0.14};  // spots 14 cm apart: room for the open pads
@@ -106,18 +115,19 @@ struct TransferObjectsOptions {
   TableCheckOptions table_check;
   manipulation::ArmSequenceOptions sequence;
   manipulation::NudgeOptions nudge;
-  int max_nudges = 1;             // per object; 0 disables nudging
+  int max_nudges = 2;             // per object position; 0 disables nudging
   // Pushes (closed-gripper sweeps out of a packed cluster, nudge_planner.h PlanPush) per
   // transfer, tried when no grasp and no nudge is found; 0 disables them.
   manipulation::PushOptions push;
-  int max_pushes = 8;
+  int max_pushes = 16;
   // Cluster sweeps (nudge_planner.h PlanClusterSweep: a closed-gripper sweep that carries a
   // packed cluster along) per transfer, when no grasp, nudge or push is found; 0 disables.
   manipulation::ClusterSweepOptions cluster_sweep;
-  int max_cluster_sweeps = 6;
+  int max_cluster_sweeps = 12;
   // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
   // than side-on) per transfer, for objects no side-on dock reaches; 0 disables them.
   int max_front_grasps = 10;
+  double front_stow_rise = 0.10;  // m straight up first when no stow move clears the table's objects
   int sweep_bearings = 32;        // front-on docks tried for a sweep, evenly round the table
   double sweep_wall_margin = 0.10;  // m, such a dock's base footprint from anything but the table
   double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
@@ -147,6 +157,8 @@ struct TransferObjectsOptions {
   double object_margin = 0.01;    // m added around objects in the arm's collision world
   double same_object_distance = 0.05;  // m; estimates this close are the same object
   double verify_distance = 0.04;  // m from the spot of the placed object
+  // m from the rim to the outer spots for an object set down lying (it may roll when released)
+  double lying_rim_margin = 0.12;
   int max_scan_failures = 3;      // scans without a table top before giving up
   int max_place_spots = 24;       // spots tried per placement
   double stuck_timeout = 8.0;     // s without stuck_progress while approaching
@@ -161,8 +173,8 @@ struct TransferObjectsOptions {
   manipulation::JointVector home = {0.0, 0.0, 0.0, 0.0, 0.0};  // empty arm while driving
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
-                                                docking_safety, dock_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
-                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, max_front_grasps, sweep_bearings,
+                                                docking_safety, dock_control, carry_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
+                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, max_front_grasps, front_stow_rise, sweep_bearings,
                                                 sweep_wall_margin,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
@@ -171,7 +183,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis
                                                 realign_yaw, max_realigns, redock_distance, redock_yaw, max_redocks,
                                                 max_attempts, retry_bearing_step, alternative_bearings, min_clearance,
                                                 object_margin,
-                                                same_object_distance, verify_distance, max_scan_failures,
+                                                same_object_distance, verify_distance, lying_rim_margin, max_scan_failures,
                                                 max_place_spots, stuck_timeout, stuck_progress, max_plans,
                                                 replan_wait, escape_radius, cancel_timeout, max_duration, home)
 
@@ -236,6 +248,12 @@ class TransferObjectsBehavior {
   bool TryFrontGrasp(const TransferTickInput& input, std::span<const perception::ObjectEstimate> objects,
                      std::span<const perception::ObjectEstimate> all,
                      std::span<const manipulation::ObjectChoice> choices);
+  // For a grasp `g` planned from the pose reached: with `between_neighbours`, its approach
+  // and lift must clear `others` (else g->ok turns false with the reason); then the arm's
+  // move to its pre-grasp, clear of the table and `others` (g->reason says why when none).
+  manipulation::MotionResult ToPreGrasp(const TransferTickInput& input,
+                                        std::span<const perception::ObjectEstimate> others, bool between_neighbours,
+                                        manipulation::GraspPlan* g) const;
   // Front-on dock bearings at the source table whose base footprint the costmap shows clear
   // of everything but the table.
   std::vector<double> FrontDockBearings(const mapping::Mapper& mapper) const;

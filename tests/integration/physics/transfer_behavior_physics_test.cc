@@ -72,6 +72,8 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
   std::string last_phase;
   std::vector<std::string> fallen;
   std::map<std::string, sim::ObjectTruth> on_a_table;  // each object's last truth on a table
+  std::map<std::string, sim::ObjectTruth> at_phase_start;
+  std::map<std::string, sim::ObjectTruth> in_air;
   long ticks = 0;
   a.StartExplore({});
   while (!world->diverged()) {
@@ -79,15 +81,42 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
     a.Observe(sensors);
     io.Command(a.Act(sensors));
     const autonomy::BehaviorStatus& st = a.status();
-    if (stage == Stage::kTransfer && ++ticks % 10 == 0) {
+    if (stage == Stage::kTransfer && ++ticks % 2 == 0) {
       for (const sim::ObjectTruth& t : world->Truth().objects) {
         if (!t.on_table.empty()) on_a_table[t.name] = t;
+        // Diagnostics: an object in the air (held) that starts to fall.
+        const bool airborne = t.on_table.empty() && !t.on_floor;
+        const bool was_airborne = in_air.count(t.name) > 0;
+        if (airborne) {
+          in_air[t.name] = t;
+        } else if (was_airborne) {
+          const sim::ObjectTruth& held = in_air[t.name];
+          const Eigen::Vector3d robot = world->TrueRobotPose();
+          std::printf("             %s left the gripper at z %.3f (phase '%s', robot at %.2f %.2f yaw %.2f), %s\n",
+                      t.name.c_str(), held.position.z(), st.phase.c_str(), robot.x(), robot.y(), robot.z(),
+                      t.on_floor ? "to the floor" : ("onto '" + t.on_table + "'").c_str());
+          in_air.erase(t.name);
+        }
       }
     }
     if (stage == Stage::kTransfer && st.phase != last_phase) {
       const autonomy::TransferProgress p = a.transfer_progress();
       std::printf("  %7.1f s  %-22s item %d/%d attempt %d\n", world->time(), st.phase.c_str(), p.item, p.item_count,
                   p.attempts);
+      for (const sim::ObjectTruth& t : world->Truth().objects) {  // diagnostics: what the last phase moved
+        const auto before = at_phase_start.find(t.name);
+        if (before != at_phase_start.end() && !t.on_floor &&
+            (t.position - before->second.position).head<2>().norm() > 0.02) {
+          double from_centre = -1.0;
+          for (const sim::Table& table : scenario.tables) {
+            if (table.name == t.on_table) from_centre = (t.position.head<2>() - table.center).norm();
+          }
+          std::printf("             %s moved %.3f m during '%s', now on '%s' %.3f m from its centre, tilt %.0f deg\n",
+                      t.name.c_str(), (t.position - before->second.position).head<2>().norm(), last_phase.c_str(),
+                      t.on_table.c_str(), from_centre, t.tilt * 180 / kPi);
+        }
+        at_phase_start[t.name] = t;
+      }
       for (const sim::ObjectTruth& t : world->Truth().objects) {  // diagnostics: when something falls
         if (t.on_floor && std::find(fallen.begin(), fallen.end(), t.name) == fallen.end()) {
           const sim::ObjectTruth& was = on_a_table[t.name];

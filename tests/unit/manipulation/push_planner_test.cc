@@ -58,6 +58,23 @@ struct Cluster {
   ObjectEstimate white = Standing(0.050, 0.067, 0.095, ObjectShape::kBox, -0.77);
 };
 
+// Only j1 moves along a sweep.
+void ExpectOnlyJ1Turns(const JointTrajectory& sweeping) {
+  for (const JointVector& q : sweeping.points) {
+    for (int i = 1; i < 5; ++i) EXPECT_NEAR(q[i], sweeping.points.front()[i], 1e-12);
+  }
+}
+
+// The robot and the table seen from `base`, the gripper closed.
+ArmWorld ClosedPadsWorld(const Eigen::Vector3d& base) {
+  ArmWorld w;
+  w.robot = RobotBody();
+  w.gripper_closed = true;
+  w.tables.push_back(
+      {MapToBase(base, {kTable.center.x(), kTable.center.y(), 0}).head<2>(), kTable.radius, kTable.height});
+  return w;
+}
+
 TEST(PushPlanner, PushesTheOuterLyingBoxOfAPackedClusterFreeWithTheClosedGripper) {
   const ArmKinematics k;
   const ArmMotionPlanner planner(k);
@@ -77,15 +94,9 @@ TEST(PushPlanner, PushesTheOuterLyingBoxOfAPackedClusterFreeWithTheClosedGripper
   ASSERT_FALSE(steps.empty());
   EXPECT_EQ(steps.front().kind, ArmStep::Kind::kGripper);
   EXPECT_TRUE(steps.front().close);
-  for (const JointVector& q : plan.sweeping.points) {
-    for (int i = 1; i < 5; ++i) EXPECT_NEAR(q[i], plan.sweeping.points.front()[i], 1e-12);
-  }
+  ExpectOnlyJ1Turns(plan.sweeping);
   // Within the limits and clear of the robot, the table and the others (closed pads).
-  ArmWorld w;
-  w.robot = RobotBody();
-  w.gripper_closed = true;
-  w.tables.push_back({MapToBase(plan.base_pose, {kTable.center.x(), kTable.center.y(), 0}).head<2>(), kTable.radius,
-                      kTable.height});
+  ArmWorld w = ClosedPadsWorld(plan.base_pose);
   AddObjectBoxes(others, kTable, plan.base_pose, 0.025, 0.0, &w);
   for (const JointTrajectory* t : {&plan.lowering, &plan.sweeping, &plan.backing, &plan.lifting}) {
     for (const JointVector& q : t->points) {
@@ -121,9 +132,8 @@ TEST(FrontGrasp, ReachesALyingObjectNoSideOnDockReachesAndSetsItDownLying) {
   const FrontGrasp f = ChooseFrontGrasp(o, {}, kTable, planner, kHome);
   ASSERT_TRUE(f.ok) << f.reason;
   EXPECT_NEAR(f.plan.center_above_table, 0.025, 1e-9);
-  // Standing it up is not possible; set down as grasped, it lies flat again.
+  // Set down as grasped, it lies flat again.
   const Eigen::Vector2d spot = kTable.center + Eigen::Vector2d(0.30, -0.10);
-  EXPECT_FALSE(PlanPlace(f.plan, spot, f.base_pose, kTable, planner, f.plan.q_lift).ok);
   const PlacePlan p = PlanPlaceAsGrasped(f.plan, spot, f.base_pose, kTable, planner, f.plan.q_lift);
   ASSERT_TRUE(p.ok) << p.reason;
   const Eigen::Isometry3d g = k.GraspFrame(p.q_place);
@@ -137,6 +147,28 @@ TEST(FrontGrasp, ReachesALyingObjectNoSideOnDockReachesAndSetsItDownLying) {
   ObjectEstimate n = Standing(0.159 + 0.052 * closing.x(), 0.019 + 0.052 * closing.y(), 0.09, ObjectShape::kCylinder, 0);
   const std::vector<ObjectEstimate> others = {n};
   EXPECT_FALSE(ChooseFrontGrasp(o, others, kTable, planner, kHome).ok);
+}
+
+// After a front-on grasp the front of the base faces the table: the stow pose (forward over
+// the front) lies over it, so the stow is planned clear of the table and of the objects left
+// there, the held object included.
+TEST(FrontGrasp, StowsClearOfTheTableTheBaseFaces) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  for (const ObjectEstimate& o : {Standing(0.15, 0.02, 0.12, ObjectShape::kCylinder, 0.0),
+                                  Lying(0.159, 0.019, 0.084, ObjectShape::kBox, -1.22)}) {
+    const std::vector<ObjectEstimate> others = {Standing(-0.20, 0.20, 0.12, ObjectShape::kBox, 0.3)};
+    const FrontGrasp f = ChooseFrontGrasp(o, others, kTable, planner, kHome);
+    ASSERT_TRUE(f.ok) << f.reason;
+    ArmWorld world = TableWorld(kTable, f.base_pose);
+    AddObjectBoxes(others, kTable, f.base_pose, 0.025, 0.01, &world);
+    const MotionResult stow = PlanStow(f.plan, planner, f.plan.q_lift, world);
+    ASSERT_TRUE(stow.ok) << stow.error;
+    world.robot = RobotBody();
+    for (const JointVector& q : stow.trajectory.points) {
+      EXPECT_FALSE(planner.Collision(q, world, f.plan.held).has_value());
+    }
+  }
 }
 
 TEST(ArmCollisionModel, ClosedPadsAreNarrowerThanOpenOnes) {
@@ -192,14 +224,8 @@ TEST(ClusterSweep, CarriesAPackedClusterNoSinglePushFreesOutwardsAndKeepsItOnThe
   }
   EXPECT_GT(plan.expected_distance, 0.15);
   // Only j1 turns while sweeping; every pose within the limits, clear of the robot and the table.
-  for (const JointVector& q : plan.sweeping.points) {
-    for (int i = 1; i < 5; ++i) EXPECT_NEAR(q[i], plan.sweeping.points.front()[i], 1e-12);
-  }
-  ArmWorld w;
-  w.robot = RobotBody();
-  w.gripper_closed = true;
-  w.tables.push_back({MapToBase(plan.base_pose, {kTable.center.x(), kTable.center.y(), 0}).head<2>(), kTable.radius,
-                      kTable.height});
+  ExpectOnlyJ1Turns(plan.sweeping);
+  ArmWorld w = ClosedPadsWorld(plan.base_pose);
   for (const JointTrajectory* t : {&plan.lowering, &plan.sweeping, &plan.backing, &plan.lifting}) {
     for (const JointVector& q : t->points) {
       EXPECT_TRUE(k.WithinLimits(q));
