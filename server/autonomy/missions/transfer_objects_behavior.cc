@@ -372,7 +372,8 @@ std::vector<double> TransferObjectsBehavior::FrontDockBearings(const mapping::Ma
 
 bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
                                        std::span<const perception::ObjectEstimate> others,
-                                       std::span<const perception::ObjectEstimate> all, const mapping::Mapper& mapper) {
+                                       std::span<const perception::ObjectEstimate> all, const mapping::Mapper& mapper,
+                                       bool cage_only) {
   const int done = static_cast<int>(std::count_if(nudged_.begin(), nudged_.end(), [&](const Eigen::Vector3d& p) {
     return (p.head<2>() - object.center.head<2>()).norm() < 0.06;
   }));
@@ -385,6 +386,7 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
   } else if (done >= options_.max_nudges && options_.max_nudges > 0) {
     last_error_ = "still out of reach after a nudge";
   }
+  if (!plan.ok && cage_only) return false;
   if (!plan.ok && pushes_ < options_.max_pushes) {
     // Packed in (or lying): a closed-gripper push out of the cluster.
     plan = manipulation::ChoosePush(object, others, source_, planner_, input.sensors->arm.joints, options_.push,
@@ -625,9 +627,12 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
         for (size_t i = 0; i < objects.size(); ++i) {
           if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
         }
-        if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
+        // Standing alone out of reach: the nudge first (it leaves the object where a side-on
+        // grasp works), then a grasp from a front-on dock, then a push or a sweep.
         last_error_.clear();
-        if (TryNudge(input, object, others, a.objects, mapper)) return;
+        if (TryNudge(input, object, others, a.objects, mapper, true)) return;
+        if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
+        if (TryNudge(input, object, others, a.objects, mapper, false)) return;
         const bool reach = choice->reason.find("reach") != std::string::npos;
         FailItem((reach ? "out of reach: " : "not graspable: ") + choice->reason +
                  (last_error_.empty() ? "" : "; " + last_error_));
@@ -641,7 +646,7 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
       }
       if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
       last_error_.clear();
-      if (TryNudge(input, object, others, a.objects, mapper)) return;
+      if (TryNudge(input, object, others, a.objects, mapper, false)) return;
       FailItem("not graspable: " + choice->reason + (last_error_.empty() ? "" : "; " + last_error_));
       continue;
     }

@@ -44,9 +44,9 @@
 // re-planned from the pose reached, NudgeSteps run, the arm goes home, the base returns to
 // a side-on dock and re-scans. At most max_nudges per object; an object still out of reach
 // (or with no feasible nudge) is reported "out of reach" with the reason.
-// Before that, an object no side-on dock can grasp is tried from a front-on dock
-// (ChooseFrontGrasp: round to it, re-plan from the pose reached, pick, stow clear of the
-// table, back straight out gently, carry). After a nudge, a push out of a packed cluster
+// A packed object no side-on dock can grasp (one alone out of reach: after its nudge) is
+// tried from a front-on dock (ChooseFrontGrasp: round to it, re-plan from the pose reached,
+// pick, stow clear of the table, back straight out gently, carry). Then a push out of a packed cluster
 // (ChoosePush), then, when no object can leave the cluster alone, a cluster sweep
 // (ChooseClusterSweep over the front-on docks the costmap shows clear), each within its
 // budget per transfer; the scan afterwards decides again.
@@ -236,12 +236,12 @@ class TransferObjectsBehavior {
   void StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task);
   void FailItem(const std::string& reason);
   void NextItem();
-  // Starts a nudge of `object` when one is feasible, else a push out of its cluster, else a
-  // sweep through the whole cluster (`all`: every object the scan sees on the table; false
-  // when none is feasible, with the reason in last_error_).
+  // Starts a nudge of `object` when one is feasible, else (unless `cage_only`) a push out of
+  // its cluster, else a sweep through the whole cluster (`all`: every object the scan sees on
+  // the table); false when none is feasible, with the reason in last_error_.
   bool TryNudge(const TransferTickInput& input, const perception::ObjectEstimate& object,
                 std::span<const perception::ObjectEstimate> others, std::span<const perception::ObjectEstimate> all,
-                const mapping::Mapper& mapper);
+                const mapping::Mapper& mapper, bool cage_only);
   // Starts the way to a front-on dock for the first of `choices` (into `objects`, most free
   // first) that ChooseFrontGrasp can grasp between the rest of `all` (every object the scan
   // sees); false when none can, or the budget is spent.
