@@ -661,6 +661,36 @@ std::vector<double> Carry(std::span<const SweptObject> objects, std::span<const 
   return t;
 }
 
+// The objects as the j1 axis of the base at `base_pose` sees them for a sweep of `sign`,
+// and their order by progress before the sweep.
+struct SweptView {
+  std::vector<SweptObject> objects;
+  std::vector<int> order;
+};
+SweptView ViewFromJ1(std::span<const ObjectEstimate> objects, const Eigen::Vector3d& base_pose,
+                     const Eigen::Vector2d& j1, double sign, double half) {
+  SweptView v;
+  for (const ObjectEstimate& o : objects) {
+    const Eigen::Vector2d rel = MapToBase(base_pose, o.center).head<2>() - j1;
+    const double azimuth = std::atan2(rel.y(), rel.x());
+    const double fyaw = FootprintYaw(o) - base_pose.z();
+    SweptObject s;
+    s.rho = rel.norm();
+    s.progress = sign * azimuth;
+    s.radial = ExtentAlong(o, azimuth, fyaw, half);
+    s.tangential = ExtentAlong(o, azimuth + kPi / 2, fyaw, half);
+    s.outline = o.posture == ObjectPosture::kStanding && o.shape == ObjectShape::kCylinder
+                    ? half
+                    : std::hypot(ExtentAlong(o, fyaw, fyaw, half), ExtentAlong(o, fyaw + kPi / 2, fyaw, half));
+    v.objects.push_back(s);
+  }
+  v.order.resize(objects.size());
+  for (size_t i = 0; i < v.order.size(); ++i) v.order[i] = static_cast<int>(i);
+  std::sort(v.order.begin(), v.order.end(),
+            [&](int a, int b) { return v.objects[a].progress < v.objects[b].progress; });
+  return v;
+}
+
 struct SweepCandidate {
   Eigen::Vector3d base_pose = Eigen::Vector3d::Zero();
   double sign = 1.0;
@@ -679,24 +709,9 @@ void SweepCandidates(std::span<const ObjectEstimate> objects, const TableEstimat
   const Eigen::Vector2d j1_map = BaseToMap(base_pose, {j1.x(), j1.y(), 0}).head<2>();
   const double half = options.object_half;
   for (double sign : {1.0, -1.0}) {
-    std::vector<SweptObject> swept;
-    for (const ObjectEstimate& o : objects) {
-      const Eigen::Vector2d rel = MapToBase(base_pose, o.center).head<2>() - j1;
-      const double azimuth = std::atan2(rel.y(), rel.x());
-      const double fyaw = FootprintYaw(o) - base_pose.z();
-      SweptObject s;
-      s.rho = rel.norm();
-      s.progress = sign * azimuth;
-      s.radial = ExtentAlong(o, azimuth, fyaw, half);
-      s.tangential = ExtentAlong(o, azimuth + kPi / 2, fyaw, half);
-      s.outline = o.posture == ObjectPosture::kStanding && o.shape == ObjectShape::kCylinder
-                      ? half
-                      : std::hypot(ExtentAlong(o, fyaw, fyaw, half), ExtentAlong(o, fyaw + kPi / 2, fyaw, half));
-      swept.push_back(s);
-    }
-    std::vector<int> order(objects.size());
-    for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return swept[a].progress < swept[b].progress; });
+    const SweptView view = ViewFromJ1(objects, base_pose, j1, sign, half);
+    const std::vector<SweptObject>& swept = view.objects;
+    const std::vector<int>& order = view.order;
     for (double r = sweep.min_radius; r <= sweep.max_radius + 1e-9; r += sweep.radius_step) {
       SweepCandidate c;
       c.base_pose = base_pose;
@@ -763,17 +778,9 @@ bool PlanSweepArm(const SweepCandidate& c, std::span<const ObjectEstimate> objec
   const Eigen::Vector2d j1_map = BaseToMap(c.base_pose, {j1.x(), j1.y(), 0}).head<2>();
   const double half = options.object_half;
   // The prediction again, for the carried set and the head's path.
-  std::vector<SweptObject> swept;
-  for (const ObjectEstimate& o : objects) {
-    const Eigen::Vector2d rel = MapToBase(c.base_pose, o.center).head<2>() - j1;
-    const double azimuth = std::atan2(rel.y(), rel.x());
-    const double fyaw = FootprintYaw(o) - c.base_pose.z();
-    swept.push_back({rel.norm(), c.sign * azimuth, ExtentAlong(o, azimuth, fyaw, half),
-                     ExtentAlong(o, azimuth + kPi / 2, fyaw, half), 0.0});
-  }
-  std::vector<int> order(objects.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return swept[a].progress < swept[b].progress; });
+  const SweptView view = ViewFromJ1(objects, c.base_pose, j1, c.sign, half);
+  const std::vector<SweptObject>& swept = view.objects;
+  const std::vector<int>& order = view.order;
   const auto predicted = [&](double pads, std::vector<bool>* carried) {
     const std::vector<double> t = Carry(swept, order, c.radius, pads, 1.0, sweep, carried);
     std::vector<ObjectEstimate> out;
@@ -795,10 +802,7 @@ bool PlanSweepArm(const SweepCandidate& c, std::span<const ObjectEstimate> objec
                      e.shape == ObjectShape::kCylinder && !head_lying ? 0.0 : FootprintYaw(e) - c.base_pose.z()};
   };
 
-  ArmWorld base_world;
-  base_world.robot = RobotBody();
-  base_world.tables.push_back(
-      {MapToBase(c.base_pose, {table.center.x(), table.center.y(), 0}).head<2>(), table.radius, table.height});
+  ArmWorld base_world = TableWorld(table, c.base_pose);
   base_world.gripper_closed = true;
   ArmWorld lowering_world = base_world;
   AddObjectBoxes(objects, table, c.base_pose, half, 0.0, &lowering_world);

@@ -325,7 +325,8 @@ TEST_F(HardTablePhysicsTest, ClusterSweepsOpenThePackedTables) {
   }
   std::printf("tables with a graspable object: %d of %d after %d sweeps (%d stopped short); on the floor %d\n", opened,
               tables, sweeps, stalled, on_floor);
-  // Measured: 9 of 11 (before any sweep: none; the cluster sits where no dock reaches).
+  // Measured: 8 of 11 after 24 sweeps (9 after 21 before the lying grip; before any sweep:
+  // none, the cluster sits where no dock reaches).
   EXPECT_GE(opened, 8);
 }
 
