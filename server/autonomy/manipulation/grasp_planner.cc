@@ -505,11 +505,12 @@ MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, c
   return PlanStow(grasp, planner, current, ArmWorld{}, options, stow);
 }
 
-MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
-                      ArmWorld world, const GraspOptions& options, const StowOptions& stow) {
+namespace {
+
+// The joint move from `current` to the lowest and nearest stow pose clear of `world`.
+MotionResult StowMove(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
+                      const ArmWorld& world, const IkOptions& held_ik, const StowOptions& stow) {
   const ArmKinematics& k = planner.kinematics();
-  world.robot = RobotBody();
-  const IkOptions held_ik = GraspIk(options, true);
   MotionResult last;
   last.error = "no stow pose clears the robot";
   for (double z = stow.min_height; z <= stow.max_height + 1e-9; z += stow.step) {
@@ -524,6 +525,43 @@ MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, c
     }
   }
   return last;
+}
+
+}  // namespace
+
+MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
+                      ArmWorld world, const GraspOptions& options, const StowOptions& stow) {
+  world.robot = RobotBody();
+  const IkOptions held_ik = GraspIk(options, true);
+  MotionResult direct = StowMove(grasp, planner, current, world, held_ik, stow);
+  if (direct.ok || (world.boxes.empty() && world.tables.empty())) return direct;
+  // Up and in first, in a straight line, the held object clear all along.
+  const ArmKinematics& k = planner.kinematics();
+  const GripperPose start = k.Forward(current);
+  Eigen::Vector2d inwards = Eigen::Vector2d(k.geometry().j1[0], 0.0) - start.position.head<2>();
+  inwards = inwards.norm() > 1e-9 ? Eigen::Vector2d(inwards.normalized()) : Eigen::Vector2d(-1.0, 0.0);
+  std::vector<std::pair<double, double>> vias;
+  for (double rise : stow.via_rises) {
+    for (double pull : stow.via_pulls) vias.push_back({rise, pull});
+  }
+  std::stable_sort(vias.begin(), vias.end(),
+                   [](const auto& a, const auto& b) { return a.first + a.second < b.first + b.second; });
+  for (const auto& [rise, pull] : vias) {
+    GripperPose via = start;
+    via.position.z() += rise;
+    via.position.head<2>() += pull * inwards;
+    MotionResult up = planner.CartesianMove(current, via, world, held_ik);
+    if (!up.ok) continue;
+    const bool held_clear = std::none_of(up.trajectory.points.begin(), up.trajectory.points.end(),
+                                         [&](const JointVector& q) { return planner.Collision(q, world, grasp.held); });
+    if (!held_clear) continue;
+    const MotionResult rest = StowMove(grasp, planner, up.trajectory.points.back(), world, held_ik, stow);
+    if (!rest.ok) continue;
+    up.trajectory.Append(rest.trajectory);
+    return up;
+  }
+  direct.error += "; nor through a pose up and in";
+  return direct;
 }
 
 std::vector<Eigen::Vector2d> PlacementCandidates(const TableEstimate& table, const PlacementOptions& options) {

@@ -201,6 +201,11 @@ struct StowOptions {
   double min_height = 0.28;  // m, grasp centre above the floor, searched upwards
   double max_height = 0.55;
   double step = 0.02;        // m
+  // Clear of a world (a front-on stow): when no joint move from the lift pose clears it, the
+  // gripper first moves in a straight line up by a rise and in towards the j1 axis by a
+  // pull (each pair tried, smallest move first), then the joint move.
+  std::vector<double> via_rises = {0.05, 0.10};  // m
+  std::vector<double> via_pulls = {0.0, 0.10, 0.20};  // m
 };
 
 // The carrying pose for a held object: the grasp's pitch and roll kept (a standing object
@@ -212,7 +217,8 @@ MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, c
 
 // The same, clear of `world` too (its robot body is replaced by RobotBody()): after a grasp
 // from a front-on dock the front of the base faces the table, so the stow pose and the move
-// there must clear the table and the objects on it.
+// there must clear the table and the objects on it, through a via pose up and in when the
+// joint move alone does not.
 MotionResult PlanStow(const GraspPlan& grasp, const ArmMotionPlanner& planner, const JointVector& current,
                       ArmWorld world, const GraspOptions& options = {}, const StowOptions& stow = {});
 

@@ -211,6 +211,14 @@ bool TransferObjectsBehavior::PlanLeg(const TransferTickInput& input, const mapp
       if (!costmap.IsTraversable(index) || costmap.cost(index) >= costmap.circumscribed_cost()) continue;
       auto path = path_planner_.Plan(costmap, input.pose.head<2>(), pose.head<2>());
       if (!path) continue;
+      // Holding an object (stowed ahead of the base, beyond its footprint), the base travels
+      // forward only, so the object leads through a door instead of sweeping along its frame.
+      if (follower_.options().sideways != (options_.follower.sideways && (!holding_ || options_.carry_sideways))) {
+        control::PathFollowerOptions follower = options_.follower;
+        follower.sideways = options_.follower.sideways && (!holding_ || options_.carry_sideways);
+        follower_ = control::HolonomicPathFollower(follower);
+        follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
+      }
       follower_.SetPath(std::move(*path));
       staging_ = pose;
       goal_ = pose.head<2>();
@@ -254,6 +262,7 @@ void TransferObjectsBehavior::StartArm(ArmTask task, std::vector<ArmStep> steps)
     case ArmTask::kPlace: sub_phase_ = "placing"; break;
     case ArmTask::kHome: sub_phase_ = "stowing"; break;
     case ArmTask::kRecover: sub_phase_ = "recovering"; break;
+    case ArmTask::kSetBack: sub_phase_ = "setting back"; break;
     case ArmTask::kNudge:
       sub_phase_ = nudge_kind_ == NudgeKind::kCage ? "nudging"
                    : nudge_kind_ == NudgeKind::kPush ? "pushing"
@@ -265,8 +274,10 @@ void TransferObjectsBehavior::StartArm(ArmTask task, std::vector<ArmStep> steps)
   }
 }
 
-void TransferObjectsBehavior::StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task) {
+void TransferObjectsBehavior::StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task,
+                                        bool set_back) {
   std::vector<ArmStep> steps;
+  if (set_back && !grasp_.lifting.empty()) steps.push_back(TrajectoryStep("set back", Reversed(grasp_.lifting)));
   steps.push_back(GripperStep("open", false));
   JointVector from = input.sensors->arm.joints;
   if (reverse_approach && !grasp_.approach.empty()) {
@@ -374,9 +385,7 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
                                        std::span<const perception::ObjectEstimate> others,
                                        std::span<const perception::ObjectEstimate> all, const mapping::Mapper& mapper,
                                        bool cage_only) {
-  const int done = static_cast<int>(std::count_if(nudged_.begin(), nudged_.end(), [&](const Eigen::Vector3d& p) {
-    return (p.head<2>() - object.center.head<2>()).norm() < 0.06;
-  }));
+  const int done = nudged_.CountNear(object.center.head<2>(), options_.nudged_distance);
   manipulation::NudgePlan plan;
   if (options_.max_nudges > 0 && object.posture == perception::ObjectPosture::kStanding &&
       done < options_.max_nudges) {
@@ -498,7 +507,8 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
     to_above = planner_.JointMove(joints, plan.q_above, WorldAt(input.pose, source_, nudge_others_));
     if (!to_above.ok) plan.reason = "no arm move above the object: " + to_above.error;
   }
-  nudged_.push_back(plan.ok ? plan.expected.center : nudge_object_.center);
+  nudged_.Record(nudge_object_.center.head<2>(),
+                 plan.ok ? std::optional<Eigen::Vector2d>(plan.expected.center.head<2>()) : std::nullopt);
   if (!plan.ok || !to_above.ok) {
     last_error_ = "no nudge from the dock reached: " + plan.reason;
     LeaveNudgeDock(input);
@@ -812,22 +822,14 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
         // from higher up when the move from the lift pose passes too near a neighbour.
         const manipulation::ArmWorld world =
             front_on_pick_ ? WorldAt(input.pose, source_, nudge_others_) : manipulation::ArmWorld{};
-        std::vector<ArmStep> steps;
-        auto stow = manipulation::PlanStow(grasp_, planner_, joints, world, options_.grasp, options_.stow);
-        if (!stow.ok && front_on_pick_) {
-          manipulation::GripperPose up = kinematics_.Forward(joints);
-          up.position.z() += options_.front_stow_rise;
-          const auto rise = planner_.CartesianMove(joints, up, world, manipulation::GraspIk(options_.grasp, true));
-          if (rise.ok) {
-            stow = manipulation::PlanStow(grasp_, planner_, rise.trajectory.points.back(), world, options_.grasp,
-                                          options_.stow);
-            if (stow.ok) steps.push_back(TrajectoryStep("rise", rise.trajectory));
-          }
-        }
+        const auto stow = manipulation::PlanStow(grasp_, planner_, joints, world, options_.grasp, options_.stow);
         if (!stow.ok) {
-          Finish(BehaviorState::kFailed, "no stow pose for the held object: " + stow.error);
+          // Set it back down the way it came up, and go on with the others.
+          last_error_ = "no stow pose for the held object (" + stow.error + "): set back down where it was";
+          StartHome(input, true, ArmTask::kSetBack, true);
           return;
         }
+        std::vector<ArmStep> steps;
         ArmStep check;
         check.kind = ArmStep::Kind::kCheckHeld;
         check.name = "still held";
@@ -914,6 +916,17 @@ void TransferObjectsBehavior::ArmFinished(const TransferTickInput& input, bool o
         StartScan(ScanPurpose::kSource, input);
       } else {
         TravelTo(Site::kSource, source_bearing_);
+      }
+      return;
+    case ArmTask::kSetBack:
+      holding_ = false;
+      FailItem(ok ? last_error_ : last_error_ + ", but setting it back failed: " + error);
+      if (front_on_pick_) {
+        front_on_pick_ = false;
+        nudge_ = {};
+        LeaveNudgeDock(input);
+      } else {
+        StartScan(ScanPurpose::kSource, input);
       }
       return;
     case ArmTask::kNudge:

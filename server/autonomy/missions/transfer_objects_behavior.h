@@ -79,6 +79,7 @@
 #include "server/autonomy/manipulation/table_docking.h"
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/identify_tables_behavior.h"
+#include "server/autonomy/missions/nudge_history.h"
 #include "server/autonomy/missions/table_check.h"
 #include "server/autonomy/perception/depth_cloud.h"
 #include "server/autonomy/perception/perception_json.h"
@@ -124,12 +125,13 @@ struct TransferObjectsOptions {
   // packed cluster along) per transfer, when no grasp, nudge or push is found; 0 disables.
   manipulation::ClusterSweepOptions cluster_sweep;
   int max_cluster_sweeps = 12;
+  double nudged_distance = 0.06;  // m; a nudge tried or planned this near an object counts for it
   // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
   // than side-on) per transfer, for objects no side-on dock reaches; 0 disables them.
   int max_front_grasps = 10;
-  double front_stow_rise = 0.10;  // m straight up first when no stow move clears the table's objects
   int sweep_bearings = 32;        // front-on docks tried for a sweep, evenly round the table
   double sweep_wall_margin = 0.10;  // m, such a dock's base footprint from anything but the table
+  bool carry_sideways = false;     // the base may travel sideways while holding an object
   double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
   std::vector<double> staging_offsets = {0.35, 0.25, 0.45, 0.55};  // tried in order
   int staging_bearings = 8;       // other bearings tried each side, 0.2 rad apart
@@ -174,7 +176,7 @@ struct TransferObjectsOptions {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
                                                 docking_safety, dock_control, carry_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
-                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, max_front_grasps, front_stow_rise, sweep_bearings,
+                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, nudged_distance, max_front_grasps, sweep_bearings, carry_sideways,
                                                 sweep_wall_margin,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
@@ -218,7 +220,7 @@ class TransferObjectsBehavior {
   enum class Phase { kPlanning, kApproaching, kDocking, kScanning, kArm, kUndocking, kWaypoints, kDone };
   enum class AfterWaypoints { kNudge, kSourceDock, kConfirmScan, kFrontGrasp, kCarry };
   enum class Site { kSource, kTarget };
-  enum class ArmTask { kNone, kPick, kStow, kPlace, kHome, kRecover, kNudge, kNudgeHome, kCancelStow };
+  enum class ArmTask { kNone, kPick, kStow, kPlace, kHome, kRecover, kSetBack, kNudge, kNudgeHome, kCancelStow };
   enum class ScanPurpose { kSource, kTarget, kVerify };
 
   manipulation::TableEstimate& table(Site s) { return s == Site::kSource ? source_ : target_; }
@@ -233,7 +235,10 @@ class TransferObjectsBehavior {
   void Verify(const TransferTickInput& input, const perception::TableAnalysis& a);
   void StartArm(ArmTask task, std::vector<manipulation::ArmStep> steps);
   void ArmFinished(const TransferTickInput& input, bool ok, const std::string& error);
-  void StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task);
+  // Opens the gripper and moves the arm home: first back along the approach when
+  // `reverse_approach`, and before that down the lift when `set_back` (a held object set
+  // down where it was picked).
+  void StartHome(const TransferTickInput& input, bool reverse_approach, ArmTask task, bool set_back = false);
   void FailItem(const std::string& reason);
   void NextItem();
   // Starts a nudge of `object` when one is feasible, else (unless `cage_only`) a push out of
@@ -334,7 +339,7 @@ class TransferObjectsBehavior {
   manipulation::NudgePlan nudge_;
   perception::ObjectEstimate nudge_object_;
   std::vector<perception::ObjectEstimate> nudge_others_;
-  std::vector<Eigen::Vector3d> nudged_;  // predicted positions of nudged objects
+  NudgeHistory nudged_;
   int pushes_ = 0;                       // pushes started in this transfer
   int sweeps_ = 0;                       // cluster sweeps started in this transfer
   int front_grasps_ = 0;                 // front-on docks gone to for a grasp in this transfer

@@ -51,7 +51,10 @@ struct Outcome {
 
 Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKind source = sim::TableKind::kEasy) {
   Outcome out;
-  scenario.localization = sim::LocalizationMode::kGpsAlways;
+  // YOUBOT_TRANSFER_LOCALIZATION=none runs the figure runs without GPS (SLAM).
+  const char* localization = std::getenv("YOUBOT_TRANSFER_LOCALIZATION");
+  const bool slam = localization != nullptr && std::string(localization) == "none";
+  scenario.localization = slam ? sim::LocalizationMode::kNone : sim::LocalizationMode::kGpsAlways;
   std::string error;
   auto world = sim::World::Create(scenario, &error);
   if (!world) {
@@ -66,7 +69,8 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
   sim::SimRobotIO io(*world);
   // YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the autonomy for figure runs.
   const char* options_json = std::getenv("YOUBOT_AUTONOMY_OPTIONS");
-  autonomy::Autonomy a(autonomy::LocalizationMode::kGpsAlways, options_json ? options_json : "{}");
+  autonomy::Autonomy a(slam ? autonomy::LocalizationMode::kNone : autonomy::LocalizationMode::kGpsAlways,
+                       options_json ? options_json : "{}");
   enum class Stage { kExplore, kIdentify, kTransfer } stage = Stage::kExplore;
   double stage_start = 0.0;
   std::string last_phase;
@@ -106,16 +110,22 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
       for (const sim::ObjectTruth& t : world->Truth().objects) {  // diagnostics: what the last phase moved
         const auto before = at_phase_start.find(t.name);
         if (before != at_phase_start.end() && !t.on_floor &&
-            (t.position - before->second.position).head<2>().norm() > 0.02) {
+            (t.position - before->second.position).norm() > 0.02) {
           double from_centre = -1.0;
           for (const sim::Table& table : scenario.tables) {
             if (table.name == t.on_table) from_centre = (t.position.head<2>() - table.center).norm();
           }
-          std::printf("             %s moved %.3f m during '%s', now on '%s' %.3f m from its centre, tilt %.0f deg\n",
+          std::printf("             %s moved %.3f m during '%s', now on '%s' %.3f m from its centre, z %.3f, tilt %.0f deg\n",
                       t.name.c_str(), (t.position - before->second.position).head<2>().norm(), last_phase.c_str(),
-                      t.on_table.c_str(), from_centre, t.tilt * 180 / kPi);
+                      t.on_table.c_str(), from_centre, t.position.z(), t.tilt * 180 / kPi);
         }
         at_phase_start[t.name] = t;
+      }
+      for (const sim::ObjectTruth& t : world->Truth().objects) {  // diagnostics: what the gripper holds
+        if (in_air.count(t.name) > 0) {
+          std::printf("             %s held at z %.3f tilt %.0f deg, the pads %.1f mm apart\n", t.name.c_str(),
+                      t.position.z(), t.tilt * 180 / kPi, 1e3 * sensors.arm.gripper_opening);
+        }
       }
       for (const sim::ObjectTruth& t : world->Truth().objects) {  // diagnostics: when something falls
         if (t.on_floor && std::find(fallen.begin(), fallen.end(), t.name) == fallen.end()) {
@@ -312,7 +322,7 @@ TEST(TransferBehaviorPhysicsTest, HardTablesFromTheEnvironment) {
     } else {
       scenario = sim::GenerateHouse(static_cast<uint32_t>(std::stoul(house)));
     }
-    const Outcome o = RunTransfer(scenario, 1500.0, sim::TableKind::kHard);
+    const Outcome o = RunTransfer(scenario, 2400.0, sim::TableKind::kHard);
     ASSERT_TRUE(o.ran) << house << ": " << o.failure;
     Print(("hard table, " + house).c_str(), o);
     EXPECT_EQ(o.on_floor, 0) << house;

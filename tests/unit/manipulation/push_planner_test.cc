@@ -171,6 +171,37 @@ TEST(FrontGrasp, StowsClearOfTheTableTheBaseFaces) {
   }
 }
 
+// A lying box lifted from a front-on dock with its neighbours just beyond it (the arm's
+// state and world from a hard-table run): no joint move from the lift pose to a stow pose
+// clears them, a short move up and in first does.
+TEST(FrontGrasp, StowsThroughAPoseUpAndInWhenNoJointMoveClears) {
+  const ArmKinematics k;
+  const ArmMotionPlanner planner(k);
+  GraspPlan grasp;
+  grasp.grasp.pitch = 2.10;
+  grasp.grasp.roll = -0.08;
+  grasp.held.center = {-0.013, 0.005, 0.033};
+  grasp.held.half = {0.025, 0.025, 0.053};
+  const JointVector lifted{0.413, 0.366, 1.099, 0.636, -0.081};
+  ArmWorld world;
+  world.boxes.push_back({"object", {0.669, 0.193, 0.245}, {0.035, 0.035, 0.060}, 0.0});
+  world.boxes.push_back({"object", {0.718, 0.182, 0.231}, {0.035, 0.035, 0.046}, 0.0});
+  world.boxes.push_back({"object", {0.762, 0.165, 0.210}, {0.035, 0.035, 0.025}, 0.0});
+  ASSERT_FALSE(planner.Collision(lifted, world, grasp.held).has_value());
+  StowOptions direct_only;
+  direct_only.via_rises.clear();
+  EXPECT_FALSE(PlanStow(grasp, planner, lifted, world, {}, direct_only).ok);
+  const MotionResult stow = PlanStow(grasp, planner, lifted, world);
+  ASSERT_TRUE(stow.ok) << stow.error;
+  world.robot = RobotBody();
+  for (const JointVector& q : stow.trajectory.points) {
+    EXPECT_FALSE(planner.Collision(q, world, grasp.held).has_value());
+  }
+  const GripperPose end = k.Forward(stow.trajectory.points.back());
+  EXPECT_NEAR(end.pitch, grasp.grasp.pitch, 1e-3);
+  EXPECT_LT(end.position.x(), k.Forward(lifted).position.x());
+}
+
 TEST(ArmCollisionModel, ClosedPadsAreNarrowerThanOpenOnes) {
   const ArmKinematics k;
   const ArmMotionPlanner planner(k);

@@ -1,0 +1,41 @@
+// The nudges tried on a table, so that an object a nudge leaves out of reach is nudged at
+// most a set number of times. A nudge counts for an object near where it was tried or
+// near where it was planned to leave the object: a nudge that misses leaves the object
+// where it was, one that works moves it to (about) the planned place.
+#ifndef YOUBOT_SERVER_AUTONOMY_MISSIONS_NUDGE_HISTORY_H_
+#define YOUBOT_SERVER_AUTONOMY_MISSIONS_NUDGE_HISTORY_H_
+
+#include <algorithm>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace youbot::autonomy::missions {
+
+class NudgeHistory {
+ public:
+  // Records a nudge tried on the object at `tried_at` (map frame), planned to leave it at
+  // `expected` (none when no plan was reached).
+  void Record(const Eigen::Vector2d& tried_at, const std::optional<Eigen::Vector2d>& expected) {
+    nudges_.push_back({tried_at, expected});
+  }
+
+  // The nudges that count for an object at `position`: tried or expected within `radius` (m).
+  int CountNear(const Eigen::Vector2d& position, double radius) const {
+    return static_cast<int>(std::count_if(nudges_.begin(), nudges_.end(), [&](const Nudge& n) {
+      return (n.tried_at - position).norm() < radius || (n.expected && (*n.expected - position).norm() < radius);
+    }));
+  }
+
+ private:
+  struct Nudge {
+    Eigen::Vector2d tried_at;
+    std::optional<Eigen::Vector2d> expected;
+  };
+  std::vector<Nudge> nudges_;
+};
+
+}  // namespace youbot::autonomy::missions
+
+#endif  // YOUBOT_SERVER_AUTONOMY_MISSIONS_NUDGE_HISTORY_H_
