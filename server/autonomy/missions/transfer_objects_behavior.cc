@@ -194,6 +194,12 @@ void TransferObjectsBehavior::TravelTo(Site site, double bearing) {
   }
 }
 
+control::PathFollowerOptions LegFollowerOptions(const TransferObjectsOptions& options, bool holding) {
+  control::PathFollowerOptions follower = options.follower;
+  follower.sideways = follower.sideways && (!holding || options.carry_sideways);
+  return follower;
+}
+
 bool TransferObjectsBehavior::PlanLeg(const TransferTickInput& input, const mapping::Mapper& mapper) {
   const manipulation::TableEstimate& t = table(site_);
   const auto& costmap = mapper.costmap();
@@ -211,12 +217,9 @@ bool TransferObjectsBehavior::PlanLeg(const TransferTickInput& input, const mapp
       if (!costmap.IsTraversable(index) || costmap.cost(index) >= costmap.circumscribed_cost()) continue;
       auto path = path_planner_.Plan(costmap, input.pose.head<2>(), pose.head<2>());
       if (!path) continue;
-      // Holding an object (stowed ahead of the base, beyond its footprint), the base travels
-      // forward only, so the object leads through a door instead of sweeping along its frame.
-      if (follower_.options().sideways != (options_.follower.sideways && (!holding_ || options_.carry_sideways))) {
-        control::PathFollowerOptions follower = options_.follower;
-        follower.sideways = options_.follower.sideways && (!holding_ || options_.carry_sideways);
-        follower_ = control::HolonomicPathFollower(follower);
+      const control::PathFollowerOptions leg = LegFollowerOptions(options_, holding_);
+      if (follower_.options().sideways != leg.sideways) {
+        follower_ = control::HolonomicPathFollower(leg);
         follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
       }
       follower_.SetPath(std::move(*path));

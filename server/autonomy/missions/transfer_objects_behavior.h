@@ -131,7 +131,7 @@ struct TransferObjectsOptions {
   int max_front_grasps = 10;
   int sweep_bearings = 32;        // front-on docks tried for a sweep, evenly round the table
   double sweep_wall_margin = 0.10;  // m, such a dock's base footprint from anything but the table
-  bool carry_sideways = false;     // the base may travel sideways while holding an object
+  bool carry_sideways = false;     // the base may travel sideways while holding an object (LegFollowerOptions)
   double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
   std::vector<double> staging_offsets = {0.35, 0.25, 0.45, 0.55};  // tried in order
   int staging_bearings = 8;       // other bearings tried each side, 0.2 rad apart
@@ -190,6 +190,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis
                                                 replan_wait, escape_radius, cancel_timeout, max_duration, home)
 
 using TransferTickInput = IdentifyTickInput;
+
+// The path follower's options for a leg: holding an object (stowed ahead of the base,
+// beyond its footprint) the base travels forward only, unless carry_sideways, so the object
+// leads through a door instead of sweeping along its frame.
+control::PathFollowerOptions LegFollowerOptions(const TransferObjectsOptions& options, bool holding);
 
 class TransferObjectsBehavior {
  public:

@@ -260,5 +260,31 @@ TEST(TransferObjectsBehaviorTest, APathBlockedForAMomentDoesNotFailTheLeg) {
   EXPECT_NE(stays.status.error.find("no path to the source table"), std::string::npos) << stays.status.error;
 }
 
+TEST(TransferObjectsBehaviorTest, CarriesAnObjectTravellingForward) {
+  // Generated house 9, hard table: the base crossed a doorway sideways, the stowed object
+  // (0.4 m ahead of the base centre, beyond the footprint the costmap keeps clear) hit the
+  // door frame and fell. Holding an object, a path off to the side is driven facing it.
+  const TransferObjectsOptions o;
+  for (bool holding : {false, true}) {
+    control::HolonomicPathFollower follower(LegFollowerOptions(o, holding));
+    follower.SetPath({{0.0, 0.0}, {0.0, 4.0}});
+    Eigen::Vector3d pose(0.0, 0.0, 0.0);
+    BaseVelocity previous;
+    for (int tick = 0; tick < 60; ++tick) {
+      previous = follower.Compute(pose, previous, 2.0, 0.05);
+      const double c = std::cos(pose.z()), s = std::sin(pose.z());
+      pose += 0.05 * Eigen::Vector3d(c * previous.forward - s * previous.lateral,
+                                     s * previous.forward + c * previous.lateral, previous.yaw_rate);
+    }
+    if (holding) {
+      EXPECT_EQ(follower.state().travel_axis, 0);
+      EXPECT_NEAR(pose.z(), std::numbers::pi / 2, 0.2);
+    } else {
+      EXPECT_NE(follower.state().travel_axis, 0);  // empty-handed it goes sideways
+      EXPECT_NEAR(pose.z(), 0.0, 0.2);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace youbot::autonomy::missions
