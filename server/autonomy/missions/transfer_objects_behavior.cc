@@ -685,6 +685,12 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
     progress_.attempts = attempts_;
     if (!g.ok || !to_pre.ok) {
       last_error_ = g.ok ? g.reason : "no grasp from the dock reached: " + g.reason;
+      // Its reach was marginal from the ideal dock and is lost from the one reached: other
+      // bearings do not bring it nearer, a nudge does.
+      if (!g.ok && g.reason.find("out of reach") != std::string::npos &&
+          choice->clearance >= options_.min_clearance && TryNudge(input, object, others, a.objects, mapper, true)) {
+        return;
+      }
       if (attempts_ >= options_.max_attempts) {
         FailItem(last_error_);
         continue;

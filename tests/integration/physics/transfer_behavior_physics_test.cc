@@ -49,11 +49,15 @@ struct Outcome {
   std::string error;
 };
 
-Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKind source = sim::TableKind::kEasy) {
-  Outcome out;
-  // YOUBOT_TRANSFER_LOCALIZATION=none runs the figure runs without GPS (SLAM).
+// YOUBOT_TRANSFER_LOCALIZATION=none runs the figure runs without GPS (SLAM).
+bool SlamFromTheEnvironment() {
   const char* localization = std::getenv("YOUBOT_TRANSFER_LOCALIZATION");
-  const bool slam = localization != nullptr && std::string(localization) == "none";
+  return localization != nullptr && std::string(localization) == "none";
+}
+
+Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKind source = sim::TableKind::kEasy,
+                    bool slam = SlamFromTheEnvironment()) {
+  Outcome out;
   scenario.localization = slam ? sim::LocalizationMode::kNone : sim::LocalizationMode::kGpsAlways;
   std::string error;
   auto world = sim::World::Create(scenario, &error);
@@ -280,6 +284,20 @@ TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfTheDefaultHouse) {
     EXPECT_LT(o.spot_error[i], 0.04) << "object " << r.index;
     EXPECT_LT(o.seen_error[i], 0.04) << "object " << r.index;
   }
+}
+
+TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfAGeneratedHouseWithoutGps) {
+  // Generated house 10 in mode NONE: one object's reach from its ideal dock was marginal
+  // and lost from the dock reached (2 cm off); the bearing retries brought it no nearer and
+  // it was given up after three attempts. A nudge now brings it in.
+  const Outcome o = RunTransfer(sim::GenerateHouse(10), 900.0, sim::TableKind::kEasy, true);
+  ASSERT_TRUE(o.ran) << o.failure;
+  Print("seed 10, no GPS", o);
+  EXPECT_EQ(o.state, autonomy::BehaviorState::kSucceeded) << o.error;
+  EXPECT_EQ(o.on_floor, 0);
+  EXPECT_EQ(o.on_target_standing, o.source_objects);
+  EXPECT_EQ(o.reported_moved, o.on_target);
+  EXPECT_EQ(o.reported_standing, o.on_target_standing);
 }
 
 // Generated houses, when YOUBOT_TRANSFER_SEEDS lists seeds (e.g. "1,2,3"); a figure run,
