@@ -55,8 +55,14 @@ bool SlamFromTheEnvironment() {
   return localization != nullptr && std::string(localization) == "none";
 }
 
+// YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the autonomy for figure runs.
+std::string OptionsFromTheEnvironment() {
+  const char* options_json = std::getenv("YOUBOT_AUTONOMY_OPTIONS");
+  return options_json ? options_json : "{}";
+}
+
 Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKind source = sim::TableKind::kEasy,
-                    bool slam = SlamFromTheEnvironment()) {
+                    bool slam = SlamFromTheEnvironment(), const std::string& options_json = OptionsFromTheEnvironment()) {
   Outcome out;
   scenario.localization = slam ? sim::LocalizationMode::kNone : sim::LocalizationMode::kGpsAlways;
   std::string error;
@@ -71,10 +77,8 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
     if (t.kind == sim::TableKind::kEmpty) target_name = t.name;
   }
   sim::SimRobotIO io(*world);
-  // YOUBOT_AUTONOMY_OPTIONS (JSON, AutonomyOptions) tunes the autonomy for figure runs.
-  const char* options_json = std::getenv("YOUBOT_AUTONOMY_OPTIONS");
   autonomy::Autonomy a(slam ? autonomy::LocalizationMode::kNone : autonomy::LocalizationMode::kGpsAlways,
-                       options_json ? options_json : "{}");
+                       options_json);
   enum class Stage { kExplore, kIdentify, kTransfer } stage = Stage::kExplore;
   double stage_start = 0.0;
   std::string last_phase;
@@ -298,6 +302,26 @@ TEST(TransferBehaviorPhysicsTest, MovesTheEasyTableObjectsOfAGeneratedHouseWitho
   EXPECT_EQ(o.on_target_standing, o.source_objects);
   EXPECT_EQ(o.reported_moved, o.on_target);
   EXPECT_EQ(o.reported_standing, o.on_target_standing);
+}
+
+TEST(TransferBehaviorPhysicsTest, SetsAnObjectItCannotStowBackDownWhereItWas) {
+  // No stow pose within reach (stow heights 0.9-1.0 m): each object is picked, set back
+  // down where it was and reported; the transfer goes on with the others and none falls.
+  const sim::ScenarioResult r = sim::LoadScenarioFile(sim::DefaultScenarioPath());
+  ASSERT_TRUE(r.scenario) << r.error;
+  const Outcome o = RunTransfer(*r.scenario, 900.0, sim::TableKind::kEasy, false,
+                                R"({"transfer": {"stow": {"min_height": 0.9, "max_height": 1.0}}})");
+  ASSERT_TRUE(o.ran) << o.failure;
+  Print("default house, no stow pose", o);
+  EXPECT_EQ(o.on_floor, 0);
+  EXPECT_EQ(o.on_target, 0);
+  EXPECT_EQ(o.still_on_source, o.source_objects);
+  int set_back = 0;
+  for (const auto& report : o.reports) {
+    set_back += report.reason.find("set back down where it was") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_GE(set_back, 4);  // the one near the centre may be nudged first and not picked
+  EXPECT_EQ(o.reported_moved, 0);
 }
 
 // Generated houses, when YOUBOT_TRANSFER_SEEDS lists seeds (e.g. "1,2,3"); a figure run,
