@@ -196,7 +196,12 @@ void TransferObjectsBehavior::TravelTo(Site site, double bearing) {
 
 control::PathFollowerOptions LegFollowerOptions(const TransferObjectsOptions& options, bool holding) {
   control::PathFollowerOptions follower = options.follower;
-  follower.sideways = follower.sideways && (!holding || options.carry_sideways);
+  if (!holding) return follower;
+  follower.sideways = follower.sideways && options.carry.sideways;
+  control::VelocityLimits& limits = follower.limits;
+  limits.max_acceleration = std::min(limits.max_acceleration, options.carry.acceleration);
+  limits.max_yaw_rate = std::min(limits.max_yaw_rate, options.carry.yaw_rate);
+  limits.max_yaw_acceleration = std::min(limits.max_yaw_acceleration, options.carry.yaw_acceleration);
   return follower;
 }
 
@@ -217,9 +222,9 @@ bool TransferObjectsBehavior::PlanLeg(const TransferTickInput& input, const mapp
       if (!costmap.IsTraversable(index) || costmap.cost(index) >= costmap.circumscribed_cost()) continue;
       auto path = path_planner_.Plan(costmap, input.pose.head<2>(), pose.head<2>());
       if (!path) continue;
-      const control::PathFollowerOptions leg = LegFollowerOptions(options_, holding_);
-      if (follower_.options().sideways != leg.sideways) {
-        follower_ = control::HolonomicPathFollower(leg);
+      if (follower_holding_ != holding_) {
+        follower_holding_ = holding_;
+        follower_ = control::HolonomicPathFollower(LegFollowerOptions(options_, holding_));
         follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
       }
       follower_.SetPath(std::move(*path));

@@ -97,6 +97,16 @@ inline control::SafetyOptions DockingSafety() {
   return o;
 }
 
+// Travel while holding an object (LegFollowerOptions): the object is stowed about 0.4 m
+// ahead of the base centre, beyond the footprint the costmap keeps clear.
+struct CarryOptions {
+  bool sideways = false;           // may travel sideways (one hit a door frame so, and fell)
+  double acceleration = 0.5;       // m/s^2, at most
+  double yaw_rate = 0.6;           // rad/s, at most (one fell in a 0.84 rad/s turn)
+  double yaw_acceleration = 1.0;   // rad/s^2, at most
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CarryOptions, sideways, acceleration, yaw_rate, yaw_acceleration)
+
 struct TransferObjectsOptions {
   perception::TableAnalysisOptions analysis;
   perception::StitchOptions stitch;
@@ -131,7 +141,7 @@ struct TransferObjectsOptions {
   int max_front_grasps = 10;
   int sweep_bearings = 32;        // front-on docks tried for a sweep, evenly round the table
   double sweep_wall_margin = 0.10;  // m, such a dock's base footprint from anything but the table
-  bool carry_sideways = false;     // the base may travel sideways while holding an object (LegFollowerOptions)
+  CarryOptions carry;
   double around_offset = 0.35;    // m beyond the outer dock radius for AroundTable moves
   std::vector<double> staging_offsets = {0.35, 0.25, 0.45, 0.55};  // tried in order
   int staging_bearings = 8;       // other bearings tried each side, 0.2 rad apart
@@ -176,7 +186,7 @@ struct TransferObjectsOptions {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
                                                 docking_safety, dock_control, carry_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
-                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, nudged_distance, max_front_grasps, sweep_bearings, carry_sideways,
+                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, nudged_distance, max_front_grasps, sweep_bearings, carry,
                                                 sweep_wall_margin,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
@@ -191,9 +201,9 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis
 
 using TransferTickInput = IdentifyTickInput;
 
-// The path follower's options for a leg: holding an object (stowed ahead of the base,
-// beyond its footprint) the base travels forward only, unless carry_sideways, so the object
-// leads through a door instead of sweeping along its frame.
+// The path follower's options for a leg: holding an object the base travels forward only
+// (unless carry.sideways), so the object leads through a door instead of sweeping along its
+// frame, and accelerates and turns within the carry limits.
 control::PathFollowerOptions LegFollowerOptions(const TransferObjectsOptions& options, bool holding);
 
 class TransferObjectsBehavior {
@@ -283,6 +293,7 @@ class TransferObjectsBehavior {
   manipulation::ArmMotionPlanner planner_;
   planning::ThetaStarPlanner path_planner_;
   control::HolonomicPathFollower follower_;
+  bool follower_holding_ = false;  // follower_ has the options for carrying an object
   BehaviorStatus status_;
   std::vector<ObjectTransferReport> reports_;
   TransferProgress progress_;

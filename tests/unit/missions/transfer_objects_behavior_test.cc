@@ -263,15 +263,18 @@ TEST(TransferObjectsBehaviorTest, APathBlockedForAMomentDoesNotFailTheLeg) {
 TEST(TransferObjectsBehaviorTest, CarriesAnObjectTravellingForward) {
   // Generated house 9, hard table: the base crossed a doorway sideways, the stowed object
   // (0.4 m ahead of the base centre, beyond the footprint the costmap keeps clear) hit the
-  // door frame and fell. Holding an object, a path off to the side is driven facing it.
+  // door frame and fell. Holding an object, a path off to the side is driven facing it,
+  // turning no faster than the carry limit.
   const TransferObjectsOptions o;
   for (bool holding : {false, true}) {
     control::HolonomicPathFollower follower(LegFollowerOptions(o, holding));
     follower.SetPath({{0.0, 0.0}, {0.0, 4.0}});
     Eigen::Vector3d pose(0.0, 0.0, 0.0);
     BaseVelocity previous;
-    for (int tick = 0; tick < 60; ++tick) {
+    double fastest_turn = 0.0;
+    for (int tick = 0; tick < 100; ++tick) {
       previous = follower.Compute(pose, previous, 2.0, 0.05);
+      fastest_turn = std::max(fastest_turn, std::abs(previous.yaw_rate));
       const double c = std::cos(pose.z()), s = std::sin(pose.z());
       pose += 0.05 * Eigen::Vector3d(c * previous.forward - s * previous.lateral,
                                      s * previous.forward + c * previous.lateral, previous.yaw_rate);
@@ -279,6 +282,8 @@ TEST(TransferObjectsBehaviorTest, CarriesAnObjectTravellingForward) {
     if (holding) {
       EXPECT_EQ(follower.state().travel_axis, 0);
       EXPECT_NEAR(pose.z(), std::numbers::pi / 2, 0.2);
+      // A held object fell in a 0.84 rad/s turn: turns while holding stay gentle.
+      EXPECT_LE(fastest_turn, o.carry.yaw_rate + 1e-9);
     } else {
       EXPECT_NE(follower.state().travel_axis, 0);  // empty-handed it goes sideways
       EXPECT_NEAR(pose.z(), 0.0, 0.2);
