@@ -60,8 +60,7 @@ TransferObjectsBehavior::TransferObjectsBehavior(const TransferObjectsOptions& o
                                                  const TransferRequest& request, double start_time)
     : options_(options),
       planner_(kinematics_),
-      path_planner_(options.theta_star),
-      follower_(options.follower) {
+      path_planner_(options.theta_star) {
   status_.state = BehaviorState::kRunning;
   status_.started = start_time;
   sub_phase_ = "planning";
@@ -222,7 +221,7 @@ bool TransferObjectsBehavior::PlanLeg(const TransferTickInput& input, const mapp
       if (!costmap.IsTraversable(index) || costmap.cost(index) >= costmap.circumscribed_cost()) continue;
       auto path = path_planner_.Plan(costmap, input.pose.head<2>(), pose.head<2>());
       if (!path) continue;
-      if (follower_holding_ != holding_) {
+      if (follower_holding_ != std::optional<bool>(holding_)) {  // the first leg, or holding changed
         follower_holding_ = holding_;
         follower_ = control::HolonomicPathFollower(LegFollowerOptions(options_, holding_));
         follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
@@ -960,10 +959,6 @@ CommandFrame TransferObjectsBehavior::Tick(const TransferTickInput& input, const
   CommandFrame command;
   if (status_.state != BehaviorState::kRunning || input.sensors == nullptr) return command;
   const SensorFrame& sensors = *input.sensors;
-  if (!line_check_bound_) {
-    line_check_bound_ = true;
-    follower_.set_line_check(CostmapLineCheck(mapper.costmap(), options_.escape_radius));
-  }
   if (canceling_) {
     if (cancel_time_ < 0) {
       cancel_time_ = input.time;

@@ -293,7 +293,9 @@ class TransferObjectsBehavior {
   manipulation::ArmMotionPlanner planner_;
   planning::ThetaStarPlanner path_planner_;
   control::HolonomicPathFollower follower_;
-  bool follower_holding_ = false;  // follower_ has the options for carrying an object
+  // The `holding` follower_ was built for (LegFollowerOptions, with the costmap line check);
+  // none before the first leg.
+  std::optional<bool> follower_holding_;
   BehaviorStatus status_;
   std::vector<ObjectTransferReport> reports_;
   TransferProgress progress_;
@@ -368,7 +370,6 @@ class TransferObjectsBehavior {
   bool canceling_ = false;
   double cancel_time_ = -1.0;
   uint64_t plan_version_ = 0;
-  bool line_check_bound_ = false;
 };
 
 }  // namespace youbot::autonomy::missions
