@@ -782,14 +782,16 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
 }
 
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
-  bool standing = false, there = false;
+  const perception::ObjectModelOptions& model = options_.analysis.object;
+  // Seen from one side a slightly tilted object looks upright; its top gives it away.
+  const perception::PlacedObject placed =
+      perception::FindPlacedObject(a.objects, spot_, options_.verify_distance,
+                                   grasp_lying_ ? std::nullopt : std::optional<double>(grasp_.object_length), model);
+  bool there = placed.seen;
+  const bool standing = placed.standing;
   const perception::ObjectEstimate* nearest = nullptr;  // reported: within half the spot spacing
   for (const perception::ObjectEstimate& o : a.objects) {
     const double d = (o.center.head<2>() - spot_).norm();
-    if (d < options_.verify_distance) {
-      there = true;
-      standing = standing || o.posture == perception::ObjectPosture::kStanding;
-    }
     if (d < 0.5 * options_.placement.spacing && (!nearest || d < (nearest->center.head<2>() - spot_).norm())) nearest = &o;
   }
   // A lying object set down lying may roll off its spot: nearer this spot than any other.
@@ -811,7 +813,11 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
     r.reason = "released, but the scan does not show it at its spot";
   } else if (!standing) {
     r.reason = grasp_lying_ ? "set down lying (picked lying; standing it up is not done yet)"
-                            : "at its spot, but not standing (it tipped when released)";
+               : placed.tilt >= model.max_standing_tilt
+                   ? "at its spot, but tilted by about " + std::to_string(static_cast<int>(std::round(placed.tilt * 180.0 / std::numbers::pi))) +
+                         " deg (its top stands " + std::to_string(static_cast<int>(std::round(1e3 * (placed.top - grasp_.object_length)))) +
+                         " mm above the height picked)"
+                   : "at its spot, but not standing (it tipped when released)";
     if (rolled) r.reason += "; it rolled " + std::to_string(static_cast<int>(std::round(1e3 * (nearest->center.head<2>() - spot_).norm()))) + " mm off its spot";
   }
   reports_.push_back(r);

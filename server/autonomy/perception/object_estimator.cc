@@ -801,6 +801,29 @@ double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const
 
 }  // namespace
 
+double TiltFromTopHeight(double length, double top, double base_size) {
+  if (!(length > 0.0) || !(top > length)) return 0.0;
+  const double r = std::hypot(length, base_size);
+  const double phi = std::atan2(base_size, length);
+  return phi - std::acos(std::min(1.0, top / r));
+}
+
+PlacedObject FindPlacedObject(std::span<const ObjectEstimate> objects, const Eigen::Vector2d& spot, double radius,
+                              std::optional<double> length, const ObjectModelOptions& options) {
+  PlacedObject placed;
+  const ObjectEstimate* largest = nullptr;
+  for (const ObjectEstimate& o : objects) {
+    if ((o.center.head<2>() - spot).norm() >= radius) continue;
+    placed.seen = true;
+    placed.top = std::max(placed.top, o.height);
+    if (!largest || o.points > largest->points) largest = &o;
+  }
+  if (!largest) return placed;
+  if (length) placed.tilt = TiltFromTopHeight(*length, placed.top, options.base_size);
+  placed.standing = largest->posture == ObjectPosture::kStanding && placed.tilt < options.max_standing_tilt;
+  return placed;
+}
+
 double FootprintGap(const ObjectEstimate& a, const ObjectEstimate& b, const ObjectModelOptions& o) {
   const auto pa = FootprintPolygon(a, o.base_size), pb = FootprintPolygon(b, o.base_size);
   // Separating-axis test on the edge normals: the largest separation (negative = overlap).

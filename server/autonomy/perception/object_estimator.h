@@ -109,6 +109,30 @@ int MergeDuplicates(std::span<const Eigen::Vector3d> points, double table_height
 // faces the sensor saw.
 double FootprintGap(const ObjectEstimate& a, const ObjectEstimate& b, const ObjectModelOptions& options = {});
 
+// Tilt (rad) of an object with a known axis length and a square or round base of
+// `base_size` whose top stands `top` above the table: solves
+// length cos a + base_size sin a = top on the branch where the top still rises with the
+// tilt (a <= atan(base_size / length)). 0 when top <= length; the branch's end when top is
+// above its highest point. Tells a slightly tilted object of known height from an upright
+// one when few faces are seen (its footprint and section drift then look upright).
+double TiltFromTopHeight(double length, double top, double base_size);
+
+// What a scan shows of an object set down at a known spot.
+struct PlacedObject {
+  bool seen = false;      // some estimate lies within the radius of the spot
+  bool standing = false;  // upright by its posture and, when its length is known, by its top
+  double top = 0.0;       // m, highest top above the table of the estimates there
+  double tilt = 0.0;      // rad, from the top and the known length (0 when not known)
+};
+
+// The object at `spot` (map xy) among `objects`: every estimate within `radius` is a piece
+// of it (a tilted object can be peeled into several). The piece with the most points gives
+// its posture; with `length` (its axis length, measured when it was picked standing) the
+// highest top gives its tilt (TiltFromTopHeight), and above max_standing_tilt it is not
+// standing.
+PlacedObject FindPlacedObject(std::span<const ObjectEstimate> objects, const Eigen::Vector2d& spot, double radius,
+                              std::optional<double> length, const ObjectModelOptions& options = {});
+
 }  // namespace youbot::autonomy::perception
 
 #endif  // YOUBOT_SERVER_AUTONOMY_PERCEPTION_OBJECT_ESTIMATOR_H_

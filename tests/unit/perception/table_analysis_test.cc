@@ -327,5 +327,82 @@ TEST(Options, JsonDefaultsUnknownKeysAndTypes) {
   EXPECT_EQ(OptionsToJson(d), OptionsToJson(TableDetectorOptions{}));
 }
 
+
+TEST(ObjectEstimation, TiltFromTopHeightInvertsTheTopOfATiltedObject) {
+  for (double length : {0.06, 0.09, 0.12}) {
+    for (double tilt : {0.0, 0.05, 0.17, 0.3}) {
+      const double top = length * std::cos(tilt) + 0.05 * std::sin(tilt);
+      EXPECT_NEAR(TiltFromTopHeight(length, top, 0.05), tilt, 1e-9) << length;
+    }
+    EXPECT_EQ(TiltFromTopHeight(length, length - 0.004, 0.05), 0.0);  // below the upright top
+    EXPECT_NEAR(TiltFromTopHeight(length, 1.0, 0.05), std::atan2(0.05, length), 1e-12);  // above any top
+  }
+  EXPECT_EQ(TiltFromTopHeight(0.0, 0.1, 0.05), 0.0);
+}
+
+// An object set down at the target table's rim, tilted 13 deg, seen from the side-on dock
+// (one pi/4 and four pi/8 pans of the 64 x 64 sensor): from one side its footprint and section look upright,
+// but its top stands 8..10 mm above the height measured when it was picked.
+TEST(ObjectEstimation, SlightTiltSeenFromTheDockIsToldByTheTop) {
+  const Eigen::Vector2d c(2.0, 1.0);
+  const double bearing = 0.7;
+  const Eigen::Vector2d out(std::cos(bearing), std::sin(bearing));
+  const Eigen::Vector2d spot = c + 0.32 * out;
+  const Eigen::Vector2d base = c + 0.6 * out;
+  const Eigen::Vector3d dock(base.x(), base.y(), bearing + M_PI / 2);
+  const Eigen::Vector2d casing = base + Eigen::Rotation2Dd(dock.z()) * Eigen::Vector2d(-0.2, 0);
+  const double pan = std::remainder(std::atan2((c - casing).y(), (c - casing).x()) - dock.z(), 2 * M_PI);
+  CameraOptions sensor;
+  sensor.pixels = 64;  // the simulated sensor's rays per side
+  const auto from_dock = [&](const SceneObject& o) {
+    const Scene s = At({o}, c);
+    std::vector<PosedCloud> clouds;
+    clouds.push_back({RenderDepth(s, dock, pan, sensor), dock});
+    for (double dp : {-0.42, -0.14, 0.14, 0.42}) {
+      CameraOptions detail = sensor;
+      detail.view_angle = M_PI / 8;
+      detail.seed = 7 + static_cast<uint32_t>(clouds.size());
+      clouds.push_back({RenderDepth(s, dock, pan + dp, detail), dock});
+    }
+    return AnalyzeTable(StitchClouds(clouds), c);
+  };
+  const ObjectModelOptions model;
+  int upright_looking = 0;
+  for (double h : {0.06, 0.12}) {
+    for (int k = 0; k < 4; ++k) {
+      const bool cylinder = k % 2 == 1;
+      const SceneObject upright = Standing(cylinder, spot.x(), spot.y(), h, 0.2);
+      // The height measured at the pick: an upright view from a metre away.
+      const Scene source = At({upright}, c);
+      const TableAnalysis picked = AnalyzeTable(Look(source, {FacingPose(c, 1.0, bearing)}, {0.0}, sensor), c);
+      ASSERT_EQ(picked.objects.size(), 1u);
+      const double length = picked.objects[0].length;
+
+      const PlacedObject straight = FindPlacedObject(from_dock(upright).objects, spot, 0.04, length, model);
+      EXPECT_TRUE(straight.seen);
+      EXPECT_TRUE(straight.standing) << h << " " << k << ": top " << straight.top << ", picked " << length;
+
+      const double tilt = 0.23, lean = k * M_PI / 2;
+      SceneObject tilted = upright;
+      tilted.rotation = Eigen::AngleAxisd(tilt, Eigen::Vector3d(-std::sin(lean), std::cos(lean), 0)).toRotationMatrix() *
+                        upright.rotation;
+      tilted.position.z() = testing::kTableHeight + 0.025 * std::sin(tilt) + h / 2 * std::cos(tilt);
+      tilted.position.head<2>() += (h / 2 * std::sin(tilt) - 0.025 * (1 - std::cos(tilt))) *
+                                   Eigen::Vector2d(std::cos(lean), std::sin(lean));
+      const TableAnalysis seen = from_dock(tilted);
+      const bool upright_posture = std::any_of(seen.objects.begin(), seen.objects.end(), [](const ObjectEstimate& e) {
+        return e.posture == ObjectPosture::kStanding;
+      });
+      upright_looking += upright_posture;
+      const PlacedObject placed = FindPlacedObject(seen.objects, spot, 0.04, length, model);
+      EXPECT_TRUE(placed.seen);
+      EXPECT_FALSE(placed.standing) << h << " " << k << ": top " << placed.top << ", picked " << length;
+      EXPECT_NEAR(placed.tilt, tilt, 0.1) << h << " " << k;
+    }
+  }
+  std::printf("tilted 13 deg, read upright by some estimate's posture: %d of 8\n", upright_looking);
+  EXPECT_GT(upright_looking, 0);  // the case the top check is there for
+}
+
 }  // namespace
 }  // namespace youbot::autonomy::perception
