@@ -117,6 +117,7 @@ struct TransferProgress {
   int item = 0;
   int item_count = 0;
   int attempts = 0;
+  std::string setback;  // why the last step on the current object did not work; empty if none
 };
 
 class Autonomy {

@@ -171,8 +171,8 @@ void TransferObjectsTask::BeginTransfer(MissionContext& ctx, v1::Mission& missio
     return;
   }
   stage_ = Stage::kTransferring;
-  mission.mutable_progress()->set_detail("from table " + request.source_table_id + " to table " +
-                                         request.target_table_id);
+  route_ = "from table " + request.source_table_id + " to table " + request.target_table_id;
+  mission.mutable_progress()->set_detail(route_);
   ctx.autonomy.StartTransferObjects(request);
   mission.set_phase("transferring");
 }
@@ -195,6 +195,7 @@ void TransferObjectsTask::CopyTransfer(const autonomy::Autonomy& autonomy, v1::M
   progress->set_item(static_cast<uint32_t>(std::max(0, p.item)));
   progress->set_item_count(static_cast<uint32_t>(std::max(0, p.item_count)));
   progress->set_attempts(static_cast<uint32_t>(std::max(0, p.attempts)));
+  progress->set_detail(p.setback.empty() ? route_ : route_ + "; last setback: " + p.setback);
   const auto& objects = autonomy.transfers();
   if (!objects.empty()) ToProto(objects, mission.mutable_transfer_objects());
 }

@@ -90,6 +90,7 @@ class TransferObjectsTask : public MissionTask {
   bool explore_stage_ = false;   // the chain explores
   bool identify_stage_ = false;  // the chain identifies
   std::string error_;            // why the mission fails before the transfer starts
+  std::string route_;            // "from table A to table B", the progress detail
   double started_ = 0.0;
   bool stopped_ = false;
   double stop_time_ = -1.0;      // sim time of Stop, once ticked

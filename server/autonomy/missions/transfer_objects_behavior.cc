@@ -125,6 +125,7 @@ void TransferObjectsBehavior::Cancel() {
 void TransferObjectsBehavior::UpdateStatus() {
   if (status_.state != BehaviorState::kRunning) return;
   status_.phase = sub_phase_;
+  progress_.setback = last_error_;
   double within = 0.0;
   if (holding_) within = phase_ == Phase::kArm && site_ == Site::kTarget ? 0.8 : 0.5;
   const double n = std::max(1, progress_.item_count);
@@ -310,6 +311,7 @@ void TransferObjectsBehavior::FailItem(const std::string& reason) {
 void TransferObjectsBehavior::NextItem() {
   ++done_items_;
   item_position_.reset();
+  last_error_.clear();
   attempts_ = 0;
   retry_offset_ = 0.0;
   redocks_ = 0;
@@ -343,7 +345,7 @@ bool TransferObjectsBehavior::TryFrontGrasp(const TransferTickInput& input,
                                             std::span<const perception::ObjectEstimate> objects,
                                             std::span<const perception::ObjectEstimate> all,
                                             std::span<const manipulation::ObjectChoice> choices) {
-  if (front_grasps_ >= options_.max_front_grasps || attempts_ >= options_.max_attempts) return false;
+  if (front_grasps_ >= options_.limits.front_grasps || attempts_ >= options_.max_attempts) return false;
   for (const manipulation::ObjectChoice& c : choices) {
     // Every other object the scan sees, the ones given up on too: they are still there.
     std::vector<perception::ObjectEstimate> others;
@@ -392,18 +394,23 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
                                        std::span<const perception::ObjectEstimate> others,
                                        std::span<const perception::ObjectEstimate> all, const mapping::Mapper& mapper,
                                        bool cage_only) {
-  const int done = nudged_.CountNear(object.center.head<2>(), options_.nudged_distance);
+  const int done = nudged_.CountNear(object.center.head<2>(), options_.limits.nudged_distance);
   manipulation::NudgePlan plan;
-  if (options_.max_nudges > 0 && object.posture == perception::ObjectPosture::kStanding &&
-      done < options_.max_nudges) {
+  if (options_.limits.nudges_per_object > 0 && object.posture == perception::ObjectPosture::kStanding &&
+      done < options_.limits.nudges_per_object) {
     plan = manipulation::ChooseNudge(object, others, source_, planner_, input.sensors->arm.joints, options_.nudge,
                                      options_.grasp, options_.dock);
     if (!plan.ok) last_error_ = "no nudge: " + plan.reason;
-  } else if (done >= options_.max_nudges && options_.max_nudges > 0) {
+  } else if (done >= options_.limits.nudges_per_object && options_.limits.nudges_per_object > 0) {
     last_error_ = "still out of reach after a nudge";
   }
   if (!plan.ok && cage_only) return false;
-  if (!plan.ok && pushes_ < options_.max_pushes) {
+  const Eigen::Vector2d at = object.center.head<2>();
+  const bool pushed_out = nudged_.CountNear(at, options_.limits.nudged_distance, NudgeKind::kPush) >= options_.limits.pushes_per_object;
+  if (!plan.ok && pushes_ < options_.limits.pushes && pushed_out) {
+    last_error_ += (last_error_.empty() ? "" : "; ") + std::string("pushed ") +
+                   std::to_string(options_.limits.pushes_per_object) + " times already";
+  } else if (!plan.ok && pushes_ < options_.limits.pushes) {
     // Packed in (or lying): a closed-gripper push out of the cluster.
     plan = manipulation::ChoosePush(object, others, source_, planner_, input.sensors->arm.joints, options_.push,
                                     options_.nudge, options_.grasp, options_.dock);
@@ -414,9 +421,14 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
     }
   }
   nudge_kind_ = plan.closed_gripper ? NudgeKind::kPush : NudgeKind::kCage;
-  if (!plan.ok && sweeps_ < options_.max_cluster_sweeps) {
-    // Packed so that no object can leave alone: carry the cluster along.
-    const std::vector<double> bearings = FrontDockBearings(mapper);
+  if (!plan.ok && sweeps_ < options_.limits.cluster_sweeps) {
+    // Packed so that no object can leave alone: carry the cluster along, from a dock not
+    // tried too often already.
+    std::vector<double> bearings = FrontDockBearings(mapper);
+    std::erase_if(bearings, [&](double b) {
+      const Eigen::Vector2d dock = manipulation::NudgeDockPose(source_, b, options_.nudge).head<2>();
+      return sweep_docks_.CountNear(dock, options_.limits.nudged_distance) >= options_.limits.sweeps_per_dock;
+    });
     plan = manipulation::ChooseClusterSweep(all, source_, bearings, planner_, input.sensors->arm.joints,
                                             options_.cluster_sweep, options_.push, options_.nudge, options_.grasp);
     if (!plan.ok) {
@@ -514,8 +526,11 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
     to_above = planner_.JointMove(joints, plan.q_above, WorldAt(input.pose, source_, nudge_others_));
     if (!to_above.ok) plan.reason = "no arm move above the object: " + to_above.error;
   }
-  nudged_.Record(nudge_object_.center.head<2>(),
+  nudged_.Record(nudge_kind_, nudge_object_.center.head<2>(),
                  plan.ok ? std::optional<Eigen::Vector2d>(plan.expected.center.head<2>()) : std::nullopt);
+  if (nudge_kind_ == NudgeKind::kClusterSweep) {
+    sweep_docks_.Record(nudge_kind_, nudge_.base_pose.head<2>(), std::nullopt);
+  }
   if (!plan.ok || !to_above.ok) {
     last_error_ = "no nudge from the dock reached: " + plan.reason;
     LeaveNudgeDock(input);

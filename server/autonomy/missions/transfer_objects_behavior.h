@@ -42,14 +42,16 @@
 // outwards first (manipulation/nudge_planner.h): the base goes round to the front-on nudge
 // dock (AroundTable waypoints: out, along a circle while turning, in), the nudge is
 // re-planned from the pose reached, NudgeSteps run, the arm goes home, the base returns to
-// a side-on dock and re-scans. At most max_nudges per object; an object still out of reach
+// a side-on dock and re-scans. At most limits.nudges_per_object per object; an object still out of reach
 // (or with no feasible nudge) is reported "out of reach" with the reason.
 // A packed object no side-on dock can grasp (one alone out of reach: after its nudge) is
 // tried from a front-on dock (ChooseFrontGrasp: round to it, re-plan from the pose reached,
 // pick, stow clear of the table, back straight out gently, carry). Then a push out of a packed cluster
 // (ChoosePush), then, when no object can leave the cluster alone, a cluster sweep
 // (ChooseClusterSweep over the front-on docks the costmap shows clear), each within its
-// budget per transfer; the scan afterwards decides again.
+// budget per transfer, and per object (pushes) or per front-on dock (sweeps): a move that
+// leaves the object where it was, or whose plan fails from the dock reached, counts; the
+// scan afterwards decides again.
 //
 // Cancel(): the base gets zero velocity at once. The arm is made safe first: a held
 // object stays held and goes to the stow pose, an empty gripper opens and the arm goes
@@ -107,6 +109,24 @@ struct CarryOptions {
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(CarryOptions, sideways, acceleration, yaw_rate, yaw_acceleration)
 
+// How often the moves that free an object are tried (0 disables a kind).
+struct NudgeLimits {
+  int nudges_per_object = 2;       // caging nudges, per object position
+  int pushes = 16;                 // per transfer
+  int cluster_sweeps = 12;         // per transfer
+  // Pushes per object position and cluster sweeps per front-on dock: one that leaves the
+  // object where it was, or whose plan fails from the dock reached, counts too, so the same
+  // futile move is not repeated.
+  int pushes_per_object = 2;
+  int sweeps_per_dock = 2;
+  // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
+  // than side-on) per transfer, for objects no side-on dock reaches.
+  int front_grasps = 10;
+  double nudged_distance = 0.06;   // m; a move tried or planned this near an object counts for it
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeLimits, nudges_per_object, pushes, cluster_sweeps,
+                                                pushes_per_object, sweeps_per_dock, front_grasps, nudged_distance)
+
 struct TransferObjectsOptions {
   perception::TableAnalysisOptions analysis;
   perception::StitchOptions stitch;
@@ -126,19 +146,13 @@ struct TransferObjectsOptions {
   TableCheckOptions table_check;
   manipulation::ArmSequenceOptions sequence;
   manipulation::NudgeOptions nudge;
-  int max_nudges = 2;             // per object position; 0 disables nudging
-  // Pushes (closed-gripper sweeps out of a packed cluster, nudge_planner.h PlanPush) per
-  // transfer, tried when no grasp and no nudge is found; 0 disables them.
+  // Pushes (closed-gripper sweeps out of a packed cluster, nudge_planner.h PlanPush),
+  // tried when no grasp and no nudge is found.
   manipulation::PushOptions push;
-  int max_pushes = 16;
   // Cluster sweeps (nudge_planner.h PlanClusterSweep: a closed-gripper sweep that carries a
-  // packed cluster along) per transfer, when no grasp, nudge or push is found; 0 disables.
+  // packed cluster along), when no grasp, nudge or push is found.
   manipulation::ClusterSweepOptions cluster_sweep;
-  int max_cluster_sweeps = 12;
-  double nudged_distance = 0.06;  // m; a nudge tried or planned this near an object counts for it
-  // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
-  // than side-on) per transfer, for objects no side-on dock reaches; 0 disables them.
-  int max_front_grasps = 10;
+  NudgeLimits limits;
   int sweep_bearings = 32;        // front-on docks tried for a sweep, evenly round the table
   double sweep_wall_margin = 0.10;  // m, such a dock's base footprint from anything but the table
   CarryOptions carry;
@@ -185,8 +199,8 @@ struct TransferObjectsOptions {
   manipulation::JointVector home = {0.0, 0.0, 0.0, 0.0, 0.0};  // empty arm while driving
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis, stitch, theta_star, follower, dock,
-                                                docking_safety, dock_control, carry_control, grasp, stow, placement, table_check, sequence, nudge, max_nudges,
-                                                push, max_pushes, cluster_sweep, max_cluster_sweeps, nudged_distance, max_front_grasps, sweep_bearings, carry,
+                                                docking_safety, dock_control, carry_control, grasp, stow, placement, table_check, sequence, nudge,
+                                                push, cluster_sweep, limits, sweep_bearings, carry,
                                                 sweep_wall_margin,
                                                 around_offset, staging_offsets,
                                                 staging_bearings, casing_x, wide_view, detail_view, detail_pans,
@@ -357,12 +371,13 @@ class TransferObjectsBehavior {
   manipulation::NudgePlan nudge_;
   perception::ObjectEstimate nudge_object_;
   std::vector<perception::ObjectEstimate> nudge_others_;
-  NudgeHistory nudged_;
+  NudgeHistory nudged_;                  // every nudge, push and sweep, by the object it was for
+  NudgeHistory sweep_docks_;             // cluster sweeps, by the front-on dock each was planned from
   int pushes_ = 0;                       // pushes started in this transfer
   int sweeps_ = 0;                       // cluster sweeps started in this transfer
   int front_grasps_ = 0;                 // front-on docks gone to for a grasp in this transfer
   bool front_on_pick_ = false;           // the arm task runs from a front-on dock
-  enum class NudgeKind { kCage, kPush, kClusterSweep } nudge_kind_ = NudgeKind::kCage;
+  NudgeKind nudge_kind_ = NudgeKind::kCage;
   bool grasp_lying_ = false;             // the held object was picked lying (set down lying)
   bool confirming_ = false;  // the empty-table check from farther out is running
   bool confirmed_ = false;
