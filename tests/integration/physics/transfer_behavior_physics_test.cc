@@ -42,6 +42,7 @@ struct Outcome {
   int reported_standing = 0;
   double explore_time = 0.0, identify_time = 0.0, transfer_time = 0.0;
   std::vector<autonomy::ObjectTransferReport> reports;
+  std::vector<std::string> setbacks;  // TransferProgress::setback, each time it changed
   // Per report released on the target: the reported spot and the scan estimate (world
   // frame) against the true position of the source object nearest the spot (-1: none).
   std::vector<double> spot_error, seen_error;
@@ -109,6 +110,13 @@ Outcome RunTransfer(sim::Scenario scenario, double transfer_limit, sim::TableKin
                       t.on_floor ? "to the floor" : ("onto '" + t.on_table + "'").c_str());
           in_air.erase(t.name);
         }
+      }
+    }
+    if (stage == Stage::kTransfer) {
+      const std::string& setback = a.transfer_progress().setback;
+      if (!setback.empty() && (out.setbacks.empty() || out.setbacks.back() != setback)) {
+        out.setbacks.push_back(setback);
+        std::printf("  %7.1f s  setback: %s\n", world->time(), setback.c_str());
       }
     }
     if (stage == Stage::kTransfer && st.phase != last_phase) {
@@ -322,6 +330,10 @@ TEST(TransferBehaviorPhysicsTest, SetsAnObjectItCannotStowBackDownWhereItWas) {
   }
   EXPECT_GE(set_back, 4);  // the one near the centre may be nudged first and not picked
   EXPECT_EQ(o.reported_moved, 0);
+  // The progress said why while each object was set back.
+  EXPECT_TRUE(std::any_of(o.setbacks.begin(), o.setbacks.end(), [](const std::string& s) {
+    return s.rfind("no stow pose for the held object", 0) == 0;
+  }));
 }
 
 // Generated houses, when YOUBOT_TRANSFER_SEEDS lists seeds (e.g. "1,2,3"); a figure run,
