@@ -406,7 +406,8 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
   }
   if (!plan.ok && cage_only) return false;
   const Eigen::Vector2d at = object.center.head<2>();
-  const bool pushed_out = nudged_.CountNear(at, options_.limits.nudged_distance, NudgeKind::kPush) >= options_.limits.pushes_per_object;
+  const bool pushed_out =
+      nudged_.CountNear(at, options_.limits.nudged_distance, NudgeKind::kPush) >= options_.limits.pushes_per_object;
   if (!plan.ok && pushes_ < options_.limits.pushes && pushed_out) {
     last_error_ += (last_error_.empty() ? "" : "; ") + std::string("pushed ") +
                    std::to_string(options_.limits.pushes_per_object) + " times already";
