@@ -34,6 +34,14 @@ class NudgeHistory {
     return Count(position, radius, kind);
   }
 
+  // The nudges of `kind` tried on an object that is still within `radius` (m) of where
+  // they were tried: the ones that did not move it.
+  int CountFutile(const Eigen::Vector2d& position, double radius, NudgeKind kind) const {
+    return static_cast<int>(std::count_if(nudges_.begin(), nudges_.end(), [&](const Nudge& n) {
+      return n.kind == kind && (n.tried_at - position).norm() < radius;
+    }));
+  }
+
  private:
   struct Nudge {
     NudgeKind kind;

@@ -407,10 +407,10 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
   if (!plan.ok && cage_only) return false;
   const Eigen::Vector2d at = object.center.head<2>();
   const bool pushed_out =
-      nudged_.CountNear(at, options_.limits.nudged_distance, NudgeKind::kPush) >= options_.limits.pushes_per_object;
+      nudged_.CountFutile(at, options_.limits.futile_distance, NudgeKind::kPush) >= options_.limits.futile_pushes;
   if (!plan.ok && pushes_ < options_.limits.pushes && pushed_out) {
     last_error_ += (last_error_.empty() ? "" : "; ") + std::string("pushed ") +
-                   std::to_string(options_.limits.pushes_per_object) + " times already";
+                   std::to_string(options_.limits.futile_pushes) + " times without moving it";
   } else if (!plan.ok && pushes_ < options_.limits.pushes) {
     // Packed in (or lying): a closed-gripper push out of the cluster.
     plan = manipulation::ChoosePush(object, others, source_, planner_, input.sensors->arm.joints, options_.push,
@@ -423,12 +423,12 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
   }
   nudge_kind_ = plan.closed_gripper ? NudgeKind::kPush : NudgeKind::kCage;
   if (!plan.ok && sweeps_ < options_.limits.cluster_sweeps) {
-    // Packed so that no object can leave alone: carry the cluster along, from a dock not
-    // tried too often already.
+    // Packed so that no object can leave alone: carry the cluster along, from a dock that
+    // has not refused its sweep too often.
     std::vector<double> bearings = FrontDockBearings(mapper);
     std::erase_if(bearings, [&](double b) {
       const Eigen::Vector2d dock = manipulation::NudgeDockPose(source_, b, options_.nudge).head<2>();
-      return sweep_docks_.CountNear(dock, options_.limits.nudged_distance) >= options_.limits.sweeps_per_dock;
+      return refused_sweeps_.CountNear(dock, options_.limits.nudged_distance) >= options_.limits.refused_sweeps_per_dock;
     });
     plan = manipulation::ChooseClusterSweep(all, source_, bearings, planner_, input.sensors->arm.joints,
                                             options_.cluster_sweep, options_.push, options_.nudge, options_.grasp);
@@ -529,10 +529,8 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
   }
   nudged_.Record(nudge_kind_, nudge_object_.center.head<2>(),
                  plan.ok ? std::optional<Eigen::Vector2d>(plan.expected.center.head<2>()) : std::nullopt);
-  if (nudge_kind_ == NudgeKind::kClusterSweep) {
-    sweep_docks_.Record(nudge_kind_, nudge_.base_pose.head<2>(), std::nullopt);
-  }
   if (!plan.ok || !to_above.ok) {
+    if (nudge_kind_ == NudgeKind::kClusterSweep) refused_sweeps_.Record(nudge_kind_, nudge_.base_pose.head<2>(), std::nullopt);
     last_error_ = "no nudge from the dock reached: " + plan.reason;
     LeaveNudgeDock(input);
     return;

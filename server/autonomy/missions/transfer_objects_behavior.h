@@ -49,9 +49,9 @@
 // pick, stow clear of the table, back straight out gently, carry). Then a push out of a packed cluster
 // (ChoosePush), then, when no object can leave the cluster alone, a cluster sweep
 // (ChooseClusterSweep over the front-on docks the costmap shows clear), each within its
-// budget per transfer, and per object (pushes) or per front-on dock (sweeps): a move that
-// leaves the object where it was, or whose plan fails from the dock reached, counts; the
-// scan afterwards decides again.
+// budget per transfer; a push that leaves its object where it was (or whose plan fails from
+// the dock reached) and a sweep refused at its dock are not tried again and again
+// (NudgeLimits); the scan afterwards decides again.
 //
 // Cancel(): the base gets zero velocity at once. The arm is made safe first: a held
 // object stays held and goes to the stow pose, an empty gripper opens and the arm goes
@@ -114,18 +114,20 @@ struct NudgeLimits {
   int nudges_per_object = 2;       // caging nudges, per object position
   int pushes = 16;                 // per transfer
   int cluster_sweeps = 12;         // per transfer
-  // Pushes per object position and cluster sweeps per front-on dock: one that leaves the
-  // object where it was, or whose plan fails from the dock reached, counts too, so the same
-  // futile move is not repeated.
-  int pushes_per_object = 2;
-  int sweeps_per_dock = 2;
+  // Futile pushes per object (ones that left it within futile_distance of where they were
+  // tried, or whose plan failed from the dock reached) and refused cluster sweeps per
+  // front-on dock (re-planned from the dock reached, none was found): the same futile move
+  // is not repeated.
+  int futile_pushes = 2;
+  double futile_distance = 0.015;  // m
+  int refused_sweeps_per_dock = 2;
   // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
   // than side-on) per transfer, for objects no side-on dock reaches.
   int front_grasps = 10;
   double nudged_distance = 0.06;   // m; a move tried or planned this near an object counts for it
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeLimits, nudges_per_object, pushes, cluster_sweeps,
-                                                pushes_per_object, sweeps_per_dock, front_grasps, nudged_distance)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeLimits, nudges_per_object, pushes, cluster_sweeps, futile_pushes,
+                                                futile_distance, refused_sweeps_per_dock, front_grasps, nudged_distance)
 
 struct TransferObjectsOptions {
   perception::TableAnalysisOptions analysis;
@@ -372,7 +374,7 @@ class TransferObjectsBehavior {
   perception::ObjectEstimate nudge_object_;
   std::vector<perception::ObjectEstimate> nudge_others_;
   NudgeHistory nudged_;                  // every nudge, push and sweep, by the object it was for
-  NudgeHistory sweep_docks_;             // cluster sweeps, by the front-on dock each was planned from
+  NudgeHistory refused_sweeps_;          // sweeps none was found for at their dock, by that dock
   int pushes_ = 0;                       // pushes started in this transfer
   int sweeps_ = 0;                       // cluster sweeps started in this transfer
   int front_grasps_ = 0;                 // front-on docks gone to for a grasp in this transfer

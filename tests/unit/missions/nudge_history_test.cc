@@ -48,5 +48,16 @@ TEST(NudgeHistoryTest, EachKindIsCountedOnItsOwnAndAllTogether) {
   EXPECT_EQ(history.CountNear({0.0, 0.12}, 0.06, NudgeKind::kPush), 0);  // where the sweep left it
 }
 
+
+TEST(NudgeHistoryTest, FutilePushesAreTheOnesThatLeftTheObjectWhereItWas) {
+  // Two pushes: the first moved the object 1 mm, the second 5 cm (both were planned to move it 8 cm).
+  NudgeHistory history;
+  history.Record(NudgeKind::kPush, {0.0, 0.0}, Eigen::Vector2d(0.08, 0.0));
+  history.Record(NudgeKind::kPush, {0.001, 0.0}, Eigen::Vector2d(0.081, 0.0));
+  EXPECT_EQ(history.CountFutile({0.002, 0.0}, 0.015, NudgeKind::kPush), 2);  // still there: both futile
+  EXPECT_EQ(history.CountFutile({0.051, 0.0}, 0.015, NudgeKind::kPush), 0);  // moved on: none
+  EXPECT_EQ(history.CountFutile({0.002, 0.0}, 0.015, NudgeKind::kClusterSweep), 0);
+}
+
 }  // namespace
 }  // namespace youbot::autonomy::missions
