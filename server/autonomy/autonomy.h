@@ -108,7 +108,9 @@ struct ObjectTransferReport {
   // spacing (7 cm by default; moved needs it within verify_distance, 4 cm): centre, size,
   // shape, posture. Empty when that scan saw none there.
   std::optional<ObservedObjectReport> seen;
-  bool standing = false;  // moved, and the scan sees it standing at its spot
+  // Moved, and the verifying scan sees it standing at its spot, and no later scan of the
+  // target sees it fallen over there.
+  bool standing = false;
 };
 
 // Where a transfer is: object `item` of `item_count` (1-based; 0 before the first), and the

@@ -1,5 +1,5 @@
 add_library(youbot_autonomy_missions behavior_common.cc explore_behavior.cc identify_tables_behavior.cc
-  transfer_objects_behavior.cc table_check.cc)
+  transfer_objects_behavior.cc table_check.cc placement_reports.cc)
 target_link_libraries(youbot_autonomy_missions PUBLIC
   youbot_autonomy_control youbot_autonomy_exploration youbot_autonomy_mapping youbot_autonomy_planning
   youbot_perception youbot_autonomy_manipulation)

@@ -728,6 +728,7 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
 }
 
 void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, const perception::TableAnalysis& a) {
+  MarkFallenOver(a.objects, options_.verify_distance, options_.analysis.object, &reports_);
   const JointVector& joints = input.sensors->arm.joints;
   std::vector<Eigen::Vector2d> occupied = placed_;
   for (const perception::ObjectEstimate& o : a.objects) occupied.push_back(o.center.head<2>());
@@ -796,6 +797,7 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
 }
 
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
+  MarkFallenOver(a.objects, options_.verify_distance, options_.analysis.object, &reports_);
   const perception::ObjectModelOptions& model = options_.analysis.object;
   // Seen from one side a slightly tilted object looks upright; its top gives it away.
   const perception::PlacedObject placed =

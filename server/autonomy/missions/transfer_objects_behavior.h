@@ -82,6 +82,7 @@
 #include "server/autonomy/mapping/mapper.h"
 #include "server/autonomy/missions/identify_tables_behavior.h"
 #include "server/autonomy/missions/nudge_history.h"
+#include "server/autonomy/missions/placement_reports.h"
 #include "server/autonomy/missions/table_check.h"
 #include "server/autonomy/perception/depth_cloud.h"
 #include "server/autonomy/perception/perception_json.h"

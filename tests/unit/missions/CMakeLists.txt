@@ -10,5 +10,5 @@ function(youbot_missions_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;missions")
 endfunction()
 youbot_missions_test(youbot_transfer_behavior_tests transfer_objects_behavior_test.cc table_check_test.cc
-  nudge_history_test.cc)
+  nudge_history_test.cc placement_reports_test.cc)
 youbot_missions_test(youbot_identify_tables_behavior_tests identify_tables_behavior_test.cc)
