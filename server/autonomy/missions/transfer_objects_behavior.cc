@@ -428,7 +428,8 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
     std::vector<double> bearings = FrontDockBearings(mapper);
     std::erase_if(bearings, [&](double b) {
       const Eigen::Vector2d dock = manipulation::NudgeDockPose(source_, b, options_.nudge).head<2>();
-      return refused_sweeps_.CountNear(dock, options_.limits.nudged_distance) >= options_.limits.refused_sweeps_per_dock;
+      const int refused = refused_sweeps_.CountNear(dock, options_.limits.nudged_distance);
+      return refused >= options_.limits.refused_sweeps_per_dock;
     });
     plan = manipulation::ChooseClusterSweep(all, source_, bearings, planner_, input.sensors->arm.joints,
                                             options_.cluster_sweep, options_.push, options_.nudge, options_.grasp);
@@ -530,7 +531,9 @@ void TransferObjectsBehavior::WaypointsDone(const TransferTickInput& input) {
   nudged_.Record(nudge_kind_, nudge_object_.center.head<2>(),
                  plan.ok ? std::optional<Eigen::Vector2d>(plan.expected.center.head<2>()) : std::nullopt);
   if (!plan.ok || !to_above.ok) {
-    if (nudge_kind_ == NudgeKind::kClusterSweep) refused_sweeps_.Record(nudge_kind_, nudge_.base_pose.head<2>(), std::nullopt);
+    if (nudge_kind_ == NudgeKind::kClusterSweep) {
+      refused_sweeps_.Record(nudge_kind_, nudge_.base_pose.head<2>(), std::nullopt);
+    }
     last_error_ = "no nudge from the dock reached: " + plan.reason;
     LeaveNudgeDock(input);
     return;
@@ -828,13 +831,17 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   if (!r.moved) {
     r.reason = "released, but the scan does not show it at its spot";
   } else if (!standing) {
-    r.reason = grasp_lying_ ? "set down lying (picked lying; standing it up is not done yet)"
-               : placed.tilt >= model.max_standing_tilt
-                   ? "at its spot, but tilted by about " + std::to_string(static_cast<int>(std::round(placed.tilt * 180.0 / std::numbers::pi))) +
-                         " deg (its top stands " + std::to_string(static_cast<int>(std::round(1e3 * (placed.top - grasp_.object_length)))) +
-                         " mm above the height picked)"
-                   : "at its spot, but not standing (it tipped when released)";
-    if (rolled) r.reason += "; it rolled " + std::to_string(static_cast<int>(std::round(1e3 * (nearest->center.head<2>() - spot_).norm()))) + " mm off its spot";
+    const auto rounded = [](double x) { return std::to_string(static_cast<int>(std::round(x))); };
+    if (grasp_lying_) {
+      r.reason = "set down lying (picked lying; standing it up is not done yet)";
+    } else if (placed.tilt >= model.max_standing_tilt) {
+      r.reason = "at its spot, but tilted by about " + rounded(placed.tilt * 180.0 / std::numbers::pi) +
+                 " deg (its top stands " + rounded(1e3 * (placed.top - grasp_.object_length)) +
+                 " mm above the height picked)";
+    } else {
+      r.reason = "at its spot, but not standing (it tipped when released)";
+    }
+    if (rolled) r.reason += "; it rolled " + rounded(1e3 * (nearest->center.head<2>() - spot_).norm()) + " mm off its spot";
   }
   reports_.push_back(r);
   NextItem();
