@@ -37,3 +37,8 @@ if(TEST e2e_test_transfer)
     TIMEOUT 3600
     SKIP_REGULAR_EXPRESSION "[0-9]+ passed, 0 failed, [0-9]+ skipped")
 endif()
+
+# test_transfer_hard: the hard table without GPS on one generated house (about 1000 s of sim time).
+if(TEST e2e_test_transfer_hard)
+  set_tests_properties(e2e_test_transfer_hard PROPERTIES TIMEOUT 3600)
+endif()

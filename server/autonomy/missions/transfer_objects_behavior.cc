@@ -344,7 +344,7 @@ manipulation::MotionResult TransferObjectsBehavior::ToPreGrasp(const TransferTic
 bool TransferObjectsBehavior::TryFrontGrasp(const TransferTickInput& input,
                                             std::span<const perception::ObjectEstimate> objects,
                                             std::span<const perception::ObjectEstimate> all,
-                                            std::span<const manipulation::ObjectChoice> choices) {
+                                            std::span<const manipulation::ObjectChoice> choices, std::string* why) {
   if (front_grasps_ >= options_.limits.front_grasps || attempts_ >= options_.max_attempts) return false;
   for (const manipulation::ObjectChoice& c : choices) {
     // Every other object the scan sees, the ones given up on too: they are still there.
@@ -354,7 +354,10 @@ bool TransferObjectsBehavior::TryFrontGrasp(const TransferTickInput& input,
     }
     const manipulation::FrontGrasp f = manipulation::ChooseFrontGrasp(
         objects[c.index], others, source_, planner_, input.sensors->arm.joints, options_.nudge, options_.grasp);
-    if (!f.ok) continue;
+    if (!f.ok) {
+      if (why->empty()) *why = "no front-on grasp: " + f.reason;
+      continue;
+    }
     ++front_grasps_;
     nudge_ = {};
     nudge_object_ = objects[c.index];
@@ -664,12 +667,13 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
         // Standing alone out of reach: the nudge first (it leaves the object where a side-on
         // grasp works), then a grasp from a front-on dock, then a push or a sweep.
         last_error_.clear();
+        std::string front;
         if (TryNudge(input, object, others, a.objects, mapper, true)) return;
-        if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
+        if (!retrying && TryFrontGrasp(input, objects, a.objects, choices, &front)) return;
         if (TryNudge(input, object, others, a.objects, mapper, false)) return;
         const bool reach = choice->reason.find("reach") != std::string::npos;
         FailItem((reach ? "out of reach: " : "not graspable: ") + choice->reason +
-                 (last_error_.empty() ? "" : "; " + last_error_));
+                 (last_error_.empty() ? "" : "; " + last_error_) + (front.empty() ? "" : "; " + front));
         continue;
       }
     } else if (!choice->graspable) {
@@ -678,10 +682,12 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
       for (size_t i = 0; i < objects.size(); ++i) {
         if (static_cast<int>(i) != choice->index) others.push_back(objects[i]);
       }
-      if (!retrying && TryFrontGrasp(input, objects, a.objects, choices)) return;
+      std::string front;
+      if (!retrying && TryFrontGrasp(input, objects, a.objects, choices, &front)) return;
       last_error_.clear();
       if (TryNudge(input, object, others, a.objects, mapper, false)) return;
-      FailItem("not graspable: " + choice->reason + (last_error_.empty() ? "" : "; " + last_error_));
+      FailItem("not graspable: " + choice->reason + (last_error_.empty() ? "" : "; " + last_error_) +
+               (front.empty() ? "" : "; " + front));
       continue;
     }
     const double wanted = WrapAngle(choice_bearing + retry_offset_);

@@ -281,10 +281,11 @@ class TransferObjectsBehavior {
                 const mapping::Mapper& mapper, bool cage_only);
   // Starts the way to a front-on dock for the first of `choices` (into `objects`, most free
   // first) that ChooseFrontGrasp can grasp between the rest of `all` (every object the scan
-  // sees); false when none can, or the budget is spent.
+  // sees); false when none can (`why` then says why not, for the report), or the budget is
+  // spent.
   bool TryFrontGrasp(const TransferTickInput& input, std::span<const perception::ObjectEstimate> objects,
                      std::span<const perception::ObjectEstimate> all,
-                     std::span<const manipulation::ObjectChoice> choices);
+                     std::span<const manipulation::ObjectChoice> choices, std::string* why);
   // For a grasp `g` planned from the pose reached: with `between_neighbours`, its approach
   // and lift must clear `others` (else g->ok turns false with the reason); then the arm's
   // move to its pre-grasp, clear of the table and `others` (g->reason says why when none).
