@@ -5,15 +5,23 @@
 namespace youbot::autonomy::missions {
 
 int MarkFallenOver(std::span<const perception::ObjectEstimate> objects, double radius,
-                   const perception::ObjectModelOptions& model, std::vector<ObjectTransferReport>* reports) {
+                   const perception::ObjectModelOptions& model,
+                   const std::function<bool(const Eigen::Vector2d&)>& top_seen,
+                   std::vector<ObjectTransferReport>* reports) {
   int changed = 0;
   for (ObjectTransferReport& r : *reports) {
     if (!r.moved || !r.standing || !r.spot) continue;
-    const perception::PlacedObject placed =
-        perception::FindPlacedObject(objects, r.spot->head<2>(), radius, std::nullopt, model);
-    if (!placed.seen || placed.standing) continue;
+    const Eigen::Vector2d spot = r.spot->head<2>();
+    const perception::PlacedObject placed = perception::FindPlacedObject(objects, spot, radius, std::nullopt, model);
+    if (placed.standing) continue;
+    if (placed.seen) {
+      r.reason = "set down standing, but a later scan of the target shows it fallen over";
+    } else if (top_seen(spot)) {
+      r.reason = "set down standing, but a later scan of the target shows its spot empty (knocked off it)";
+    } else {
+      continue;
+    }
     r.standing = false;
-    r.reason = "set down standing, but a later scan of the target shows it fallen over";
     ++changed;
   }
   return changed;

@@ -4,6 +4,7 @@
 #ifndef YOUBOT_SERVER_AUTONOMY_MISSIONS_PLACEMENT_REPORTS_H_
 #define YOUBOT_SERVER_AUTONOMY_MISSIONS_PLACEMENT_REPORTS_H_
 
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -14,10 +15,14 @@ namespace youbot::autonomy::missions {
 
 // Marks not standing every report of an object set down standing at its spot that
 // `objects` (a scan of the target, map frame) shows there fallen over
-// (perception::FindPlacedObject within `radius`, posture only). Objects the scan does not
-// see there keep their report. Returns how many reports changed.
+// (perception::FindPlacedObject within `radius`, posture only), or gone from it: no
+// estimate within `radius` although `top_seen(spot)` says the scan sees the table top all
+// round the spot (a toppled object ends several centimetres away). A spot the scan does
+// not cover keeps its report. Returns how many reports changed.
 int MarkFallenOver(std::span<const perception::ObjectEstimate> objects, double radius,
-                   const perception::ObjectModelOptions& model, std::vector<ObjectTransferReport>* reports);
+                   const perception::ObjectModelOptions& model,
+                   const std::function<bool(const Eigen::Vector2d&)>& top_seen,
+                   std::vector<ObjectTransferReport>* reports);
 
 }  // namespace youbot::autonomy::missions
 

@@ -737,7 +737,7 @@ void TransferObjectsBehavior::AnalyseSource(const TransferTickInput& input, cons
 }
 
 void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, const perception::TableAnalysis& a) {
-  MarkFallenOver(a.objects, options_.verify_distance, options_.analysis.object, &reports_);
+  MarkPlacedFallenOver(a);
   const JointVector& joints = input.sensors->arm.joints;
   std::vector<Eigen::Vector2d> occupied = placed_;
   for (const perception::ObjectEstimate& o : a.objects) occupied.push_back(o.center.head<2>());
@@ -805,8 +805,15 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
                                      "; the object stays stowed");
 }
 
+void TransferObjectsBehavior::MarkPlacedFallenOver(const perception::TableAnalysis& a) {
+  const auto top_seen = [&](const Eigen::Vector2d& spot) {
+    return CheckSpot(scan_cloud_, spot, target_.height, table_consistent_, options_.table_check).seen;
+  };
+  MarkFallenOver(a.objects, options_.verify_distance, options_.analysis.object, top_seen, &reports_);
+}
+
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
-  MarkFallenOver(a.objects, options_.verify_distance, options_.analysis.object, &reports_);
+  MarkPlacedFallenOver(a);
   const perception::ObjectModelOptions& model = options_.analysis.object;
   // Seen from one side a slightly tilted object looks upright; its top gives it away.
   const perception::PlacedObject placed =

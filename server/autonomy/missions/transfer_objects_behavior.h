@@ -265,6 +265,8 @@ class TransferObjectsBehavior {
                      const mapping::Mapper& mapper);
   void AnalyseTarget(const TransferTickInput& input, const perception::TableAnalysis& a);
   void Verify(const TransferTickInput& input, const perception::TableAnalysis& a);
+  // MarkFallenOver with the last scan of the target (scan_cloud_, which `a` analysed).
+  void MarkPlacedFallenOver(const perception::TableAnalysis& a);
   void StartArm(ArmTask task, std::vector<manipulation::ArmStep> steps);
   void ArmFinished(const TransferTickInput& input, bool ok, const std::string& error);
   // Opens the gripper and moves the arm home: first back along the approach when

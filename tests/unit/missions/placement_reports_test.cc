@@ -31,13 +31,14 @@ TEST(PlacementReportsTest, AnObjectSeenFallenOverAtItsSpotIsNoLongerStanding) {
       Seen(0.02, 0.0, perception::ObjectPosture::kLying, 200),
       Seen(0.025, 0.01, perception::ObjectPosture::kStanding, 12),  // a sliver peeled off it
       Seen(0.301, 0.002, perception::ObjectPosture::kStanding, 180)};
-  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, &reports), 1);
+  const auto not_covered = [](const Eigen::Vector2d&) { return false; };
+  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, not_covered, &reports), 1);
   EXPECT_FALSE(reports[0].standing);
   EXPECT_TRUE(reports[0].moved);
   EXPECT_NE(reports[0].reason.find("fallen over"), std::string::npos);
   EXPECT_TRUE(reports[1].standing);
   EXPECT_TRUE(reports[2].standing);
-  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, &reports), 0);  // once
+  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, not_covered, &reports), 0);  // once
 }
 
 TEST(PlacementReportsTest, ReportsNotSetDownStandingAreLeftAsTheyAre) {
@@ -48,9 +49,23 @@ TEST(PlacementReportsTest, ReportsNotSetDownStandingAreLeftAsTheyAre) {
   failed.reason = "out of reach";
   std::vector<ObjectTransferReport> reports = {lying, failed};
   const std::vector<perception::ObjectEstimate> scan = {Seen(0.0, 0.0, perception::ObjectPosture::kLying, 200)};
-  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, &reports), 0);
+  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, [](const Eigen::Vector2d&) { return true; }, &reports), 0);
   EXPECT_EQ(reports[0].reason, "set down lying");
   EXPECT_EQ(reports[1].reason, "out of reach");
+}
+
+
+TEST(PlacementReportsTest, AnObjectGoneFromASpotTheScanSeesIsNoLongerStanding) {
+  // Set down standing at two spots; the scan sees no object at either, but it sees the table
+  // top all round the first only (the second lies outside its view).
+  std::vector<ObjectTransferReport> reports = {SetDownStanding(0.0, 0.0), SetDownStanding(0.3, 0.0)};
+  const std::vector<perception::ObjectEstimate> scan = {
+      Seen(0.08, 0.0, perception::ObjectPosture::kLying, 200)};  // where the first one fell
+  const auto top_seen = [](const Eigen::Vector2d& spot) { return spot.norm() < 0.1; };
+  EXPECT_EQ(MarkFallenOver(scan, 0.04, {}, top_seen, &reports), 1);
+  EXPECT_FALSE(reports[0].standing);
+  EXPECT_NE(reports[0].reason.find("spot empty"), std::string::npos);
+  EXPECT_TRUE(reports[1].standing);
 }
 
 }  // namespace
