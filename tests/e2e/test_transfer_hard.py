@@ -23,18 +23,10 @@ SEEDS = os.environ.get("YOUBOT_E2E_HARD_SEEDS", "4")
 
 
 class HardTransferE2E(unittest.TestCase):
-    server: Server
-
-    @classmethod
-    def setUpClass(cls):
-        cls.server = Server(speed=0).start()
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
-
     def test_hard_table_without_gps_moves_80_percent_and_drops_none(self):
-        code, out, report = run_script("transfer_seeds.py", self.server.target, "--seeds", SEEDS, "--mode", "NONE",
+        server = Server(speed=0).start()
+        self.addCleanup(server.stop)
+        code, out, report = run_script("transfer_seeds.py", server.target, "--seeds", SEEDS, "--mode", "NONE",
                                        "--source", "HARD", "--min-moved", "0.8", "--min-standing", "0",
                                        timeout=3000.0)
         self.assertIsNotNone(report, out)
