@@ -397,7 +397,8 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
                                        std::span<const perception::ObjectEstimate> others,
                                        std::span<const perception::ObjectEstimate> all, const mapping::Mapper& mapper,
                                        bool cage_only) {
-  const int done = nudged_.CountNear(object.center.head<2>(), options_.limits.nudged_distance);
+  const Eigen::Vector2d at = object.center.head<2>();
+  const int done = nudged_.CountNear(at, options_.limits.nudged_distance);
   manipulation::NudgePlan plan;
   if (options_.limits.nudges_per_object > 0 && object.posture == perception::ObjectPosture::kStanding &&
       done < options_.limits.nudges_per_object) {
@@ -408,7 +409,6 @@ bool TransferObjectsBehavior::TryNudge(const TransferTickInput& input, const per
     last_error_ = "still out of reach after a nudge";
   }
   if (!plan.ok && cage_only) return false;
-  const Eigen::Vector2d at = object.center.head<2>();
   const bool pushed_out =
       nudged_.CountFutile(at, options_.limits.futile_distance, NudgeKind::kPush) >= options_.limits.futile_pushes;
   if (!plan.ok && pushes_ < options_.limits.pushes && pushed_out) {

@@ -125,7 +125,9 @@ struct NudgeLimits {
   // Grasps from a front-on dock (ChooseFrontGrasp: the j1 axis 7 cm nearer the table centre
   // than side-on) per transfer, for objects no side-on dock reaches.
   int front_grasps = 10;
-  double nudged_distance = 0.06;   // m; a move tried or planned this near an object counts for it
+  // m; a move tried or planned this near an object counts for it (and a refused sweep for
+  // the front-on dock this near the one it was planned from)
+  double nudged_distance = 0.06;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeLimits, nudges_per_object, pushes, cluster_sweeps, futile_pushes,
                                                 futile_distance, refused_sweeps_per_dock, front_grasps, nudged_distance)

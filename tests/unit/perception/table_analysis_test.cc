@@ -327,7 +327,6 @@ TEST(Options, JsonDefaultsUnknownKeysAndTypes) {
   EXPECT_EQ(OptionsToJson(d), OptionsToJson(TableDetectorOptions{}));
 }
 
-
 TEST(ObjectEstimation, TiltFromTopHeightInvertsTheTopOfATiltedObject) {
   for (double length : {0.06, 0.09, 0.12}) {
     for (double tilt : {0.0, 0.05, 0.17, 0.3}) {
@@ -341,8 +340,9 @@ TEST(ObjectEstimation, TiltFromTopHeightInvertsTheTopOfATiltedObject) {
 }
 
 // An object set down at the target table's rim, tilted 13 deg, seen from the side-on dock
-// (one pi/4 and four pi/8 pans of the 64 x 64 sensor): from one side its footprint and section look upright,
-// but its top stands 8..10 mm above the height measured when it was picked.
+// (one pi/4 and four pi/8 pans of the 64 x 64 sensor): from one side its footprint and
+// section look upright, but its top stands 8..10 mm above the height measured when it was
+// picked.
 TEST(ObjectEstimation, SlightTiltSeenFromTheDockIsToldByTheTop) {
   const Eigen::Vector2d c(2.0, 1.0);
   const double bearing = 0.7;
