@@ -423,6 +423,14 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
                                "no orientation turns the object upright");
 }
 
+PlacePlan PlanStandUp(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
+                      const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
+                      const GraspOptions& options) {
+  GraspOptions flipping = options;
+  flipping.allow_flip = true;
+  return PlanPlace(grasp, spot, base_pose, table, planner, current, flipping);
+}
+
 PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
                              const TableEstimate& table, const ArmMotionPlanner& planner,
                              const JointVector& current, const GraspOptions& options) {

@@ -19,10 +19,8 @@
 //     feasible, a side grasp (gripper horizontal, fingers closing horizontally) for
 //     cylinders and for boxes whose faces line up with the arm. Lying objects: top-down, the
 //     fingers closing across the object's axis, so that turning the gripper later brings the
-//     axis upright (not reachable yet: with a pitched grasp the gripper would have to point
-//     upwards at table height, beyond j2's range; a lying object needs setting down on its
-//     end and re-grasping). The palm must stay clear of the object, the fingertips above the
-//     table.
+//     axis upright (PlanStandUp). The palm must stay clear of the object, the fingertips above
+//     the table.
 //     The plan records the object in the grasp frame (for carrying checks and placing).
 //   * Held check: the finger gap after closing against the expected width.
 //   * Placement (PlanPlace): the gripper orientations that bring the held object's axis
@@ -104,6 +102,7 @@ struct GraspOptions {
   double place_clearance = 0.003;   // m, object bottom above the table when released
   double limit_margin = 0.02;       // rad kept from the joint limits in grasp and place poses
   bool allow_flip = false;          // grasp with the arm leaning back over its own axis
+  bool stand_up_lying = true;       // set an object picked lying down standing (PlanStandUp) where the arm can
   // m the other objects' boxes are inflated by when a grasp must pass between them
   // (RankObjects, for an object less than min_clearance from a neighbour)
   double neighbour_margin = 0.01;
@@ -151,6 +150,15 @@ struct PlacePlan {
 PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
                     const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                     const GraspOptions& options = {});
+
+// Plans setting a held lying object down standing at `spot`: PlanPlace with the arm leaning
+// back over its own axis allowed (j1 a half turn from the spot). A lying object is gripped
+// across its axis with the fingers closing across the arm plane, and the upright placement
+// turns the gripper a half turn about its axis; j5 (+-167 deg) has no room for that, the
+// flipped branch (j5 = roll - pi) has.
+PlacePlan PlanStandUp(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
+                      const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
+                      const GraspOptions& options = {});
 
 // Plans setting the held object down at `spot` the way it was picked up: the grasp's pitch
 // and roll (relative to the arm plane, which turns only about z, so the object's axis keeps

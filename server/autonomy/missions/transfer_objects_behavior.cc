@@ -742,7 +742,6 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
   std::vector<Eigen::Vector2d> occupied = placed_;
   for (const perception::ObjectEstimate& o : a.objects) occupied.push_back(o.center.head<2>());
   const Eigen::Vector2d j1 = manipulation::BaseToMap(input.pose, {kinematics_.geometry().j1[0], 0, 0}).head<2>();
-  std::vector<Eigen::Vector2d> avoid = occupied;
   // The objects already there, as seen and as placed (in case the scan missed one).
   std::vector<perception::ObjectEstimate> there = a.objects;
   for (const Eigen::Vector2d& p : placed_) {
@@ -756,36 +755,61 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
     there.push_back(e);
   }
   const manipulation::ArmWorld objects_world = WorldAt(input.pose, target_, there);
-  // A lying object may roll a few centimetres when released: its spots keep farther in.
-  manipulation::PlacementOptions placement = options_.placement;
-  if (grasp_lying_) placement.rim_margin = std::max(placement.rim_margin, options_.lying_rim_margin);
   std::string unverified;  // why the last spot the scan did not confirm was refused
-  for (int i = 0; i < options_.max_place_spots; ++i) {
-    const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, placement);
-    if (!spot) break;
-    // Never open the gripper above anything but the table top this scan sees.
-    const SpotCheck check = CheckSpot(scan_cloud_, *spot, target_.height, table_consistent_, options_.table_check);
-    if (!check.ok) {
-      unverified = check.reason;
+  // The free spots nearest the arm, each planned with `plan`, until one works (`why` says why
+  // the last spot did not).
+  std::string why;
+  const auto place_at_a_spot = [&](const manipulation::PlacementOptions& placement, auto plan) {
+    std::vector<Eigen::Vector2d> avoid = occupied;
+    for (int i = 0; i < options_.max_place_spots; ++i) {
+      const auto spot = manipulation::ChoosePlacementSpot(target_, avoid, j1, placement);
+      if (!spot) break;
       avoid.push_back(*spot);
-      continue;
-    }
-    // A lying object cannot be stood up (manipulation README): set down as it was picked.
-    manipulation::PlacePlan p =
-        grasp_lying_ ? manipulation::PlanPlaceAsGrasped(grasp_, *spot, input.pose, target_, planner_, joints,
-                                                        options_.grasp)
-                     : manipulation::PlanPlace(grasp_, *spot, input.pose, target_, planner_, joints, options_.grasp);
-    if (p.ok && TrajectoryClear(p.lowering, objects_world) && TrajectoryClear(p.retreating, objects_world)) {
+      // Never open the gripper above anything but the table top this scan sees.
+      const SpotCheck check = CheckSpot(scan_cloud_, *spot, target_.height, table_consistent_, options_.table_check);
+      if (!check.ok) {
+        unverified = check.reason;
+        continue;
+      }
+      const manipulation::PlacePlan p = plan(*spot);
+      if (!p.ok) {
+        why = p.reason;
+        continue;
+      }
+      if (!TrajectoryClear(p.lowering, objects_world) || !TrajectoryClear(p.retreating, objects_world)) {
+        why = "lowering or retreat near an object there";
+        continue;
+      }
       const auto to_above = planner_.JointMove(joints, p.q_above, objects_world, grasp_.held);
       const JointVector up = {p.q_retreat[0], 0.0, 0.0, 0.0, 0.0};
       const auto away = planner_.JointMove(p.q_retreat, up, objects_world);
-      if (to_above.ok && away.ok) {
-        spot_ = *spot;
-        StartArm(ArmTask::kPlace, manipulation::PlaceSteps(p, to_above.trajectory, away.trajectory));
-        return;
+      if (!to_above.ok || !away.ok) {
+        why = to_above.ok ? "arm up after the release: " + away.error : "move over the spot: " + to_above.error;
+        continue;
       }
+      spot_ = *spot;
+      StartArm(ArmTask::kPlace, manipulation::PlaceSteps(p, to_above.trajectory, away.trajectory));
+      return true;
     }
-    avoid.push_back(*spot);
+    return false;
+  };
+  // A lying object is stood up where the arm reaches (PlanStandUp); else it is set down as
+  // it was picked, farther in (it may roll a few centimetres when released).
+  stood_up_ = grasp_lying_ && options_.grasp.stand_up_lying &&
+              place_at_a_spot(options_.placement, [&](const Eigen::Vector2d& spot) {
+                return manipulation::PlanStandUp(grasp_, spot, input.pose, target_, planner_, joints, options_.grasp);
+              });
+  if (stood_up_) return;
+  stand_up_refusal_ = grasp_lying_ ? why : std::string();
+  manipulation::PlacementOptions placement = options_.placement;
+  if (grasp_lying_) placement.rim_margin = std::max(placement.rim_margin, options_.lying_rim_margin);
+  if (place_at_a_spot(placement, [&](const Eigen::Vector2d& spot) {
+        return grasp_lying_ ? manipulation::PlanPlaceAsGrasped(grasp_, spot, input.pose, target_, planner_, joints,
+                                                               options_.grasp)
+                            : manipulation::PlanPlace(grasp_, spot, input.pose, target_, planner_, joints,
+                                                      options_.grasp);
+      })) {
+    return;
   }
   // Nothing reachable from here: another bearing, then give up (the object stays stowed).
   if (++place_redocks_ <= 3) {
@@ -816,9 +840,10 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   MarkPlacedFallenOver(a);
   const perception::ObjectModelOptions& model = options_.analysis.object;
   // Seen from one side a slightly tilted object looks upright; its top gives it away.
+  const bool set_down_lying = grasp_lying_ && !stood_up_;
   const perception::PlacedObject placed =
       perception::FindPlacedObject(a.objects, spot_, options_.verify_distance,
-                                   grasp_lying_ ? std::nullopt : std::optional<double>(grasp_.object_length), model);
+                                   set_down_lying ? std::nullopt : std::optional<double>(grasp_.object_length), model);
   bool there = placed.seen;
   const bool standing = placed.standing;
   const perception::ObjectEstimate* nearest = nullptr;  // reported: within half the spot spacing
@@ -828,7 +853,7 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   }
   // A lying object set down lying may roll off its spot: nearer this spot than any other.
   bool rolled = false;
-  if (!there && grasp_lying_ && nearest && nearest->posture != perception::ObjectPosture::kStanding) {
+  if (!there && set_down_lying && nearest && nearest->posture != perception::ObjectPosture::kStanding) {
     there = rolled = std::none_of(placed_.begin(), placed_.end(), [&](const Eigen::Vector2d& p) {
       return (nearest->center.head<2>() - p).norm() < (nearest->center.head<2>() - spot_).norm();
     });
@@ -845,8 +870,8 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
     r.reason = "released, but the scan does not show it at its spot";
   } else if (!standing) {
     const auto rounded = [](double x) { return std::to_string(static_cast<int>(std::round(x))); };
-    if (grasp_lying_) {
-      r.reason = "set down lying (picked lying; standing it up is not done yet)";
+    if (set_down_lying) {
+      r.reason = "set down lying (picked lying; no spot where the arm could stand it up: " + stand_up_refusal_ + ")";
     } else if (placed.tilt >= model.max_standing_tilt) {
       r.reason = "at its spot, but tilted by about " + rounded(placed.tilt * 180.0 / std::numbers::pi) +
                  " deg (its top stands " + rounded(1e3 * (placed.top - grasp_.object_length)) +
@@ -854,6 +879,7 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
     } else {
       r.reason = "at its spot, but not standing (it tipped when released)";
     }
+    if (stood_up_) r.reason = "stood up from lying; " + r.reason;
     if (rolled) r.reason += "; it rolled " + rounded(1e3 * (nearest->center.head<2>() - spot_).norm()) + " mm off its spot";
   }
   reports_.push_back(r);

@@ -30,7 +30,9 @@
 //               max_attempts times, then reported failed with the reason;
 //   stowing     PlanStow and a hold check;
 //   carrying    undock (back to the staging pose), plan and drive to the target table;
-//   placing     PlaceSteps (over the spot, lower, release, retreat, arm up);
+//   placing     PlaceSteps (over the spot, lower, release, retreat, arm up); an object
+//               picked lying is stood up (PlanStandUp) at the first spot where the arm can,
+//               else set down lying farther in (lying_rim_margin);
 //   verifying   a scan of the target: the object must stand within verify_distance of its
 //               spot to count as moved;
 //   homing      the empty arm back to `home`; then undock and back to the source.
@@ -386,7 +388,9 @@ class TransferObjectsBehavior {
   int front_grasps_ = 0;                 // front-on docks gone to for a grasp in this transfer
   bool front_on_pick_ = false;           // the arm task runs from a front-on dock
   NudgeKind nudge_kind_ = NudgeKind::kCage;
-  bool grasp_lying_ = false;             // the held object was picked lying (set down lying)
+  bool grasp_lying_ = false;             // the held object was picked lying
+  bool stood_up_ = false;                // the placement running stands a lying object up
+  std::string stand_up_refusal_;         // why the last one picked lying could not be stood up
   bool confirming_ = false;  // the empty-table check from farther out is running
   bool confirmed_ = false;
   // Cancel.

@@ -7,12 +7,14 @@
 // tested elsewhere.
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "server/autonomy/manipulation/arm_motion.h"
@@ -111,10 +113,14 @@ class ManipulationPhysicsTest : public ::testing::Test {
   // Picks `body` from the table and sets it down at a free spot; `others` are the table-top
   // positions to keep clear of.
   Outcome PickAndPlace(int body, double height, perception::ObjectShape shape, std::vector<Eigen::Vector2d>* others) {
+    return PickAndPlace(body, Truth(body, height, shape), others);
+  }
+  // The same for the estimate `object` of `body`; a lying one is docked for at its
+  // lying one is stood up (PlanStandUp).
+  Outcome PickAndPlace(int body, const perception::ObjectEstimate& object, std::vector<Eigen::Vector2d>* others) {
     Outcome out;
     const ArmKinematics k;
     const ArmMotionPlanner planner(k);
-    const perception::ObjectEstimate object = Truth(body, height, shape);
     const double bearing = DockBearing(kTable, object);
     const Eigen::Vector3d base = DockPose(kTable, bearing);
     PlaceBase(base);
@@ -157,7 +163,9 @@ class ManipulationPhysicsTest : public ::testing::Test {
     for (int attempt = 0; attempt < 12 && !place; ++attempt) {
       const auto s = ChoosePlacementSpot(kTable, avoid, j1);
       if (!s) break;
-      const PlacePlan p = PlanPlace(g, *s, base, kTable, planner, Arm());
+      const PlacePlan p = object.posture == perception::ObjectPosture::kLying
+                              ? PlanStandUp(g, *s, base, kTable, planner, Arm())
+                              : PlanPlace(g, *s, base, kTable, planner, Arm());
       if (p.ok) {
         place = p;
         spot = *s;
@@ -222,6 +230,45 @@ TEST_F(ManipulationPhysicsTest, PlannedGraspsMoveACubeAndACylinderToFreeSpotsSta
     EXPECT_GT(o->z_after, kTable.height);
     EXPECT_LT(o->spot_error, 0.02);
   }
+}
+
+// A cylinder lying on the table is picked across its axis and set down standing: the dock
+// bearing puts the arm plane a few degrees off the axis, so the upright placement's wrist
+// roll (about a half turn from the grasp's) stays within j5's range.
+TEST_F(ManipulationPhysicsTest, StandsALyingCylinderUp) {
+  const int cylinder = mj_name2id(model_, mjOBJ_BODY, "cylinder");
+  const int cube = mj_name2id(model_, mjOBJ_BODY, "cube");
+  ASSERT_GE(cylinder, 0);
+  const double axis_yaw = 0.63;
+  const Eigen::Vector2d xy(-0.33, -0.08);
+  const int q = Qpos("cylinder");
+  // Body z (the cylinder's axis) turned down onto the table along axis_yaw.
+  const Eigen::Quaterniond lying(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d(-std::sin(axis_yaw), std::cos(axis_yaw), 0)));
+  const double pose[7] = {xy.x(), xy.y(), kTable.height + 0.025, lying.w(), lying.x(), lying.y(), lying.z()};
+  std::copy(pose, pose + 7, data_->qpos + q);
+  mj_forward(model_, data_);
+  Run(0.5);
+  ASSERT_GT(Tilt(cylinder), 80 * kPi / 180);
+  perception::ObjectEstimate o;
+  o.center = BodyPos(cylinder);
+  o.height = 0.05;
+  o.length = 0.10;
+  const double* m = data_->xmat + 9 * cylinder;
+  o.axis = Eigen::Vector3d(m[2], m[5], 0.0).normalized();
+  o.yaw = std::atan2(o.axis.y(), o.axis.x());
+  o.shape = perception::ObjectShape::kCylinder;
+  o.posture = perception::ObjectPosture::kLying;
+  std::vector<Eigen::Vector2d> others = {BodyPos(cube).head<2>()};
+  const Outcome y = PickAndPlace(cylinder, o, &others);
+  Print("lying cylinder", y);
+  EXPECT_TRUE(y.grasp_planned) << y.reason;
+  EXPECT_TRUE(y.held) << "gap " << y.gap;
+  EXPECT_GT(y.lifted, 0.09);
+  EXPECT_TRUE(y.place_planned) << y.reason;
+  // Either end down: the axis within 10 deg of vertical.
+  EXPECT_LT(std::min(y.tilt_after, kPi - y.tilt_after), 10 * kPi / 180);
+  EXPECT_NEAR(y.z_after, kTable.height + 0.05, 0.01);
+  EXPECT_LT(y.spot_error, 0.02);
 }
 
 TEST_F(ManipulationPhysicsTest, ClosingOnNothingIsNotAHold) {

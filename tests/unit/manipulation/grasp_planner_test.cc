@@ -185,10 +185,13 @@ TEST(GraspPlanner, HeldCheckComparesTheFingerGapWithTheWidth) {
 }
 
 // Places the grasped object at `spot` and checks it ends upright there.
+// PlanPlace (PlanStandUp with `stand_up`) brings the object's centre over the spot, its axis
+// upright, its bottom place_clearance above the table.
 void ExpectPlacedUpright(const ArmMotionPlanner& planner, const GraspPlan& g, const Eigen::Vector2d& spot,
-                         const Eigen::Vector3d& base) {
+                         const Eigen::Vector3d& base, bool stand_up = false) {
   const ArmKinematics& k = planner.kinematics();
-  const PlacePlan p = PlanPlace(g, spot, base, kTable, planner, g.q_lift);
+  const PlacePlan p = stand_up ? PlanStandUp(g, spot, base, kTable, planner, g.q_lift)
+                               : PlanPlace(g, spot, base, kTable, planner, g.q_lift);
   ASSERT_TRUE(p.ok) << p.reason;
   const Eigen::Isometry3d object = ObjectAt(k, p.q_place, g.held);
   const Eigen::Vector3d axis = object.linear() * (g.held.rotation.transpose() * g.axis_in_gripper);
@@ -232,11 +235,13 @@ TEST(GraspPlanner, LyingBoxIsGraspedAcrossItsAxis) {
     EXPECT_NEAR(g.object_length, 0.10, 1e-12);
     // The palm clears the object: the grasp centre moves along the axis if it must.
     EXPECT_LE(std::fabs((MapToBase(base, lying.center) - k.Forward(g.q_grasp).position).head<2>().norm()), 0.05);
-    // Standing it up from this grasp would need the gripper pointing upwards at table
-    // height: reported, not attempted.
-    const PlacePlan p = PlanPlace(g, OnRay(bearing - 0.25, 0.25), base, kTable, planner, g.q_lift);
+    // Standing it up turns the gripper a half turn about its axis: beyond j5's range for
+    // PlanPlace (reported), within it with the arm leaning back over its own axis.
+    const Eigen::Vector2d spot = OnRay(DockBearing(kTable, lying) + 0.3, 0.32);
+    const PlacePlan p = PlanPlace(g, spot, base, kTable, planner, g.q_lift);
     EXPECT_FALSE(p.ok);
-    EXPECT_FALSE(p.reason.empty());
+    EXPECT_NE(p.reason.find("joint limits"), std::string::npos) << p.reason;
+    ExpectPlacedUpright(planner, g, spot, base, true);
     ++planned;
   }
   EXPECT_EQ(planned, 4);
