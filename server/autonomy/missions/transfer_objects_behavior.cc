@@ -757,8 +757,11 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
   const manipulation::ArmWorld objects_world = WorldAt(input.pose, target_, there);
   std::string unverified;  // why the last spot the scan did not confirm was refused
   // The free spots nearest the arm, each planned with `plan`, until one works (`why` says why
-  // the last spot did not).
+  // the nearest one did not).
   std::string why;
+  const auto refuse = [&](const std::string& reason) {
+    if (why.empty()) why = reason;
+  };
   const auto place_at_a_spot = [&](const manipulation::PlacementOptions& placement, auto plan) {
     std::vector<Eigen::Vector2d> avoid = occupied;
     for (int i = 0; i < options_.max_place_spots; ++i) {
@@ -773,18 +776,20 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
       }
       const manipulation::PlacePlan p = plan(*spot);
       if (!p.ok) {
-        why = p.reason;
+        char where[64];
+        std::snprintf(where, sizeof(where), " at %.2f m from the arm's axis", (*spot - j1).norm());
+        refuse(p.reason + where);
         continue;
       }
       if (!TrajectoryClear(p.lowering, objects_world) || !TrajectoryClear(p.retreating, objects_world)) {
-        why = "lowering or retreat near an object there";
+        refuse("lowering or retreat near an object there");
         continue;
       }
       const auto to_above = planner_.JointMove(joints, p.q_above, objects_world, grasp_.held);
       const JointVector up = {p.q_retreat[0], 0.0, 0.0, 0.0, 0.0};
       const auto away = planner_.JointMove(p.q_retreat, up, objects_world);
       if (!to_above.ok || !away.ok) {
-        why = to_above.ok ? "arm up after the release: " + away.error : "move over the spot: " + to_above.error;
+        refuse(to_above.ok ? "arm up after the release: " + away.error : "move over the spot: " + to_above.error);
         continue;
       }
       spot_ = *spot;
@@ -841,9 +846,11 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   const perception::ObjectModelOptions& model = options_.analysis.object;
   // Seen from one side a slightly tilted object looks upright; its top gives it away.
   const bool set_down_lying = grasp_lying_ && !stood_up_;
+  // The top tells a tilt only against a height measured standing: a length estimated lying
+  // is a centimetre off, and one stood up is placed with its axis upright.
   const perception::PlacedObject placed =
       perception::FindPlacedObject(a.objects, spot_, options_.verify_distance,
-                                   set_down_lying ? std::nullopt : std::optional<double>(grasp_.object_length), model);
+                                   grasp_lying_ ? std::nullopt : std::optional<double>(grasp_.object_length), model);
   bool there = placed.seen;
   const bool standing = placed.standing;
   const perception::ObjectEstimate* nearest = nullptr;  // reported: within half the spot spacing
@@ -871,7 +878,8 @@ void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perce
   } else if (!standing) {
     const auto rounded = [](double x) { return std::to_string(static_cast<int>(std::round(x))); };
     if (set_down_lying) {
-      r.reason = "set down lying (picked lying; no spot where the arm could stand it up: " + stand_up_refusal_ + ")";
+      r.reason = "set down lying (picked lying, about " + rounded(1e3 * grasp_.object_length) +
+                 " mm long; no spot where the arm could stand it up: " + stand_up_refusal_ + ")";
     } else if (placed.tilt >= model.max_standing_tilt) {
       r.reason = "at its spot, but tilted by about " + rounded(placed.tilt * 180.0 / std::numbers::pi) +
                  " deg (its top stands " + rounded(1e3 * (placed.top - grasp_.object_length)) +
