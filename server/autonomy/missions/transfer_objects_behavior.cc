@@ -315,6 +315,7 @@ void TransferObjectsBehavior::NextItem() {
   attempts_ = 0;
   retry_offset_ = 0.0;
   redocks_ = 0;
+  stand_up_redocks_ = 0;
   progress_.attempts = 0;
   progress_.item_count = std::max(progress_.item_count, done_items_);
   progress_.item = std::min(done_items_ + 1, std::max(progress_.item_count, 1));
@@ -806,8 +807,24 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
               });
   if (stood_up_) return;
   stand_up_refusal_ = grasp_lying_ ? why : std::string();
+  // Upright, the arm reaches the outer ring only about straight ahead: dock with the free
+  // spot nearest the arm there and try again, once.
+  if (grasp_lying_ && options_.grasp.stand_up_lying && stand_up_redocks_ < options_.lying.stand_up_redocks) {
+    const auto spot = manipulation::ChoosePlacementSpot(target_, occupied, j1, options_.placement);
+    const double here = manipulation::DockBearingOf(target_, input.pose, kinematics_.geometry());
+    if (spot) {
+      const Eigen::Vector2d d = *spot - target_.center;
+      const double bearing = std::atan2(d.y(), d.x());
+      if (std::abs(WrapAngle(bearing - here)) > options_.lying.stand_up_redock_angle) {
+        ++stand_up_redocks_;
+        StartDocking(bearing, input);
+        staged_ = true;
+        return;
+      }
+    }
+  }
   manipulation::PlacementOptions placement = options_.placement;
-  if (grasp_lying_) placement.rim_margin = std::max(placement.rim_margin, options_.lying_rim_margin);
+  if (grasp_lying_) placement.rim_margin = std::max(placement.rim_margin, options_.lying.rim_margin);
   if (place_at_a_spot(placement, [&](const Eigen::Vector2d& spot) {
         return grasp_lying_ ? manipulation::PlanPlaceAsGrasped(grasp_, spot, input.pose, target_, planner_, joints,
                                                                options_.grasp)

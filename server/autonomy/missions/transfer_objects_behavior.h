@@ -32,7 +32,8 @@
 //   carrying    undock (back to the staging pose), plan and drive to the target table;
 //   placing     PlaceSteps (over the spot, lower, release, retreat, arm up); an object
 //               picked lying is stood up (PlanStandUp) at the first spot where the arm can,
-//               else set down lying farther in (lying_rim_margin);
+//               after one redock with a free spot straight ahead (lying), else set down
+//               lying farther in (lying.rim_margin);
 //   verifying   a scan of the target: the object must stand within verify_distance of its
 //               spot to count as moved;
 //   homing      the empty arm back to `home`; then undock and back to the source.
@@ -134,6 +135,19 @@ struct NudgeLimits {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeLimits, nudges_per_object, pushes, cluster_sweeps, futile_pushes,
                                                 futile_distance, refused_sweeps_per_dock, front_grasps, nudged_distance)
 
+// Objects picked lying.
+struct LyingOptions {
+  // m from the rim to the outer spots for one set down lying (it may roll when released)
+  double rim_margin = 0.12;
+  // Docks at another bearing per object, when no spot reached from the dock lets it be stood
+  // up: upright, the arm reaches the outer ring of spots only about straight ahead
+  // (0.26-0.36 m from the j1 axis), so the free spot nearest the arm is brought there when
+  // it lies more than stand_up_redock_angle (rad, seen from the table centre) off the dock.
+  int stand_up_redocks = 1;
+  double stand_up_redock_angle = 0.15;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LyingOptions, rim_margin, stand_up_redocks, stand_up_redock_angle)
+
 struct TransferObjectsOptions {
   perception::TableAnalysisOptions analysis;
   perception::StitchOptions stitch;
@@ -190,8 +204,7 @@ struct TransferObjectsOptions {
   double object_margin = 0.01;    // m added around objects in the arm's collision world
   double same_object_distance = 0.05;  // m; estimates this close are the same object
   double verify_distance = 0.04;  // m from the spot of the placed object
-  // m from the rim to the outer spots for an object set down lying (it may roll when released)
-  double lying_rim_margin = 0.12;
+  LyingOptions lying;
   int max_scan_failures = 3;      // scans without a table top before giving up
   int max_place_spots = 24;       // spots tried per placement
   double stuck_timeout = 8.0;     // s without stuck_progress while approaching
@@ -216,7 +229,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TransferObjectsOptions, analysis
                                                 realign_yaw, max_realigns, redock_distance, redock_yaw, max_redocks,
                                                 max_attempts, retry_bearing_step, alternative_bearings, min_clearance,
                                                 object_margin,
-                                                same_object_distance, verify_distance, lying_rim_margin, max_scan_failures,
+                                                same_object_distance, verify_distance, lying, max_scan_failures,
                                                 max_place_spots, stuck_timeout, stuck_progress, max_plans,
                                                 replan_wait, escape_radius, cancel_timeout, max_duration, home)
 
@@ -391,6 +404,7 @@ class TransferObjectsBehavior {
   bool grasp_lying_ = false;             // the held object was picked lying
   bool stood_up_ = false;                // the placement running stands a lying object up
   std::string stand_up_refusal_;         // why the last one picked lying could not be stood up
+  int stand_up_redocks_ = 0;             // docks gone to for standing the held object up
   bool confirming_ = false;  // the empty-table check from farther out is running
   bool confirmed_ = false;
   // Cancel.
