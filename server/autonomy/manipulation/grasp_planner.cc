@@ -428,7 +428,13 @@ PlacePlan PlanStandUp(const GraspPlan& grasp, const Eigen::Vector2d& spot, const
                       const GraspOptions& options) {
   GraspOptions flipping = options;
   flipping.allow_flip = true;
-  return PlanPlace(grasp, spot, base_pose, table, planner, current, flipping);
+  PlacePlan plan = PlanPlace(grasp, spot, base_pose, table, planner, current, flipping);
+  if (plan.ok) return plan;
+  // From a shallow grasp (115-120 deg) the pose above the spot is beyond the joint limits;
+  // half as far above it, it may not be.
+  flipping.approach_distance = options.approach_distance / 2;
+  PlacePlan nearer = PlanPlace(grasp, spot, base_pose, table, planner, current, flipping);
+  return nearer.ok ? nearer : plan;
 }
 
 PlacePlan PlanPlaceAsGrasped(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,

@@ -155,7 +155,8 @@ PlacePlan PlanPlace(const GraspPlan& grasp, const Eigen::Vector2d& spot, const E
 // back over its own axis allowed (j1 a half turn from the spot). A lying object is gripped
 // across its axis with the fingers closing across the arm plane, and the upright placement
 // turns the gripper a half turn about its axis; j5 (+-167 deg) has no room for that, the
-// flipped branch (j5 = roll - pi) has.
+// flipped branch (j5 = roll - pi) has. When the pose approach_distance above the spot is not
+// reachable, half that.
 PlacePlan PlanStandUp(const GraspPlan& grasp, const Eigen::Vector2d& spot, const Eigen::Vector3d& base_pose,
                       const TableEstimate& table, const ArmMotionPlanner& planner, const JointVector& current,
                       const GraspOptions& options = {});
