@@ -94,9 +94,10 @@ struct TransferRequest {
 struct ObjectTransferReport {
   int index = 0;         // 1-based, in the order the objects were picked
   // Set down on the target table: the verifying scan sees it within verify_distance of its
-  // spot, in any posture (a lying object picked lying is set down lying; one that rolled
-  // off its spot counts when the scan sees it lying within half the spot spacing, nearer
-  // this spot than any other of the transfer's, and the reason says how far it rolled).
+  // spot, in any posture (an object picked lying is stood up where the arm can, else set
+  // down lying; one set down lying that rolled off its spot counts when the scan sees it
+  // lying within half the spot spacing, nearer this spot than any other of the transfer's,
+  // and the reason says how far it rolled).
   bool moved = false;
   std::string reason;    // why not, when !moved; how, when moved but not standing
   int attempts = 0;      // grasp attempts
