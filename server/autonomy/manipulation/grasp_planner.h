@@ -26,7 +26,8 @@
 //   * Placement (PlanPlace): the gripper orientations that bring the held object's axis
 //     upright (closed form: two rolls, two signs), the grasp centre chosen so the object's
 //     bottom is place_clearance above the table at the spot; lowering and retreat (after
-//     release) along the gripper axis.
+//     release) along the gripper axis. PlanStandUp: the same for an object picked lying,
+//     the arm leaning back over its own axis (the wrist's roll range has no room otherwise).
 //   * Spots (PlacementCandidates / ChoosePlacementSpot): rings on the target table from
 //     rim_margin inside the rim inwards, spot centres `spacing` apart along each ring; the
 //     free spot (at least `spacing` from every placed object) nearest a reference point (the
