@@ -103,7 +103,6 @@ struct GraspOptions {
   double place_clearance = 0.003;   // m, object bottom above the table when released
   double limit_margin = 0.02;       // rad kept from the joint limits in grasp and place poses
   bool allow_flip = false;          // grasp with the arm leaning back over its own axis
-  bool stand_up_lying = true;       // set an object picked lying down standing (PlanStandUp) where the arm can
   // m the other objects' boxes are inflated by when a grasp must pass between them
   // (RankObjects, for an object less than min_clearance from a neighbour)
   double neighbour_margin = 0.01;

@@ -33,7 +33,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(GraspOptions, base_size, preferr
                                                 lift_height, lift_clear, lift_pull, side_min_height, side_box_alignment, allow_side,
                                                 max_opening, opening_margin, closed_gap, held_tolerance,
                                                 place_clearance, limit_margin, allow_flip, neighbour_margin,
-                                                lying_grip, stand_up_lying)
+                                                lying_grip)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(StowOptions, min_reach, max_reach, min_height, max_height, step,
                                                 via_rises, via_pulls)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(PlacementOptions, rim_margin, spacing, ring_step, min_ring_radius)

@@ -801,7 +801,8 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
   };
   // A lying object is stood up where the arm reaches (PlanStandUp); else it is set down as
   // it was picked, farther in (it may roll a few centimetres when released).
-  stood_up_ = grasp_lying_ && options_.grasp.stand_up_lying &&
+  const bool stand_up = grasp_lying_ && options_.lying.stand_up;
+  stood_up_ = stand_up &&
               place_at_a_spot(options_.placement, [&](const Eigen::Vector2d& spot) {
                 return manipulation::PlanStandUp(grasp_, spot, input.pose, target_, planner_, joints, options_.grasp);
               });
@@ -809,12 +810,11 @@ void TransferObjectsBehavior::AnalyseTarget(const TransferTickInput& input, cons
   stand_up_refusal_ = grasp_lying_ ? why : std::string();
   // Upright, the arm reaches the outer ring only about straight ahead: dock with the free
   // spot nearest the arm there and try again, once.
-  if (grasp_lying_ && options_.grasp.stand_up_lying && stand_up_redocks_ < options_.lying.stand_up_redocks) {
-    const auto spot = manipulation::ChoosePlacementSpot(target_, occupied, j1, options_.placement);
-    const double here = manipulation::DockBearingOf(target_, input.pose, kinematics_.geometry());
-    if (spot) {
+  if (stand_up && stand_up_redocks_ < options_.lying.stand_up_redocks) {
+    if (const auto spot = manipulation::ChoosePlacementSpot(target_, occupied, j1, options_.placement)) {
       const Eigen::Vector2d d = *spot - target_.center;
       const double bearing = std::atan2(d.y(), d.x());
+      const double here = manipulation::DockBearingOf(target_, input.pose, kinematics_.geometry());
       if (std::abs(WrapAngle(bearing - here)) > options_.lying.stand_up_redock_angle) {
         ++stand_up_redocks_;
         StartDocking(bearing, input);
@@ -861,10 +861,10 @@ void TransferObjectsBehavior::MarkPlacedFallenOver(const perception::TableAnalys
 void TransferObjectsBehavior::Verify(const TransferTickInput& input, const perception::TableAnalysis& a) {
   MarkPlacedFallenOver(a);
   const perception::ObjectModelOptions& model = options_.analysis.object;
-  // Seen from one side a slightly tilted object looks upright; its top gives it away.
   const bool set_down_lying = grasp_lying_ && !stood_up_;
-  // The top tells a tilt only against a height measured standing: a length estimated lying
-  // is a centimetre off, and one stood up is placed with its axis upright.
+  // Seen from one side a slightly tilted object looks upright; its top gives it away, but
+  // only against a height measured standing: a length estimated lying is a centimetre off
+  // (and one stood up is placed with its axis upright).
   const perception::PlacedObject placed =
       perception::FindPlacedObject(a.objects, spot_, options_.verify_distance,
                                    grasp_lying_ ? std::nullopt : std::optional<double>(grasp_.object_length), model);

@@ -137,6 +137,7 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(NudgeLimits, nudges_per_object, 
 
 // Objects picked lying.
 struct LyingOptions {
+  bool stand_up = true;  // set down standing (PlanStandUp) where the arm can
   // m from the rim to the outer spots for one set down lying (it may roll when released)
   double rim_margin = 0.12;
   // Docks at another bearing per object, when no spot reached from the dock lets it be stood
@@ -146,7 +147,7 @@ struct LyingOptions {
   int stand_up_redocks = 1;
   double stand_up_redock_angle = 0.15;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LyingOptions, rim_margin, stand_up_redocks, stand_up_redock_angle)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(LyingOptions, stand_up, rim_margin, stand_up_redocks, stand_up_redock_angle)
 
 struct TransferObjectsOptions {
   perception::TableAnalysisOptions analysis;

@@ -115,8 +115,7 @@ class ManipulationPhysicsTest : public ::testing::Test {
   Outcome PickAndPlace(int body, double height, perception::ObjectShape shape, std::vector<Eigen::Vector2d>* others) {
     return PickAndPlace(body, Truth(body, height, shape), others);
   }
-  // The same for the estimate `object` of `body`; a lying one is docked for at its
-  // lying one is stood up (PlanStandUp).
+  // The same for the estimate `object` of `body`; a lying one is stood up (PlanStandUp).
   Outcome PickAndPlace(int body, const perception::ObjectEstimate& object, std::vector<Eigen::Vector2d>* others) {
     Outcome out;
     const ArmKinematics k;
@@ -232,9 +231,9 @@ TEST_F(ManipulationPhysicsTest, PlannedGraspsMoveACubeAndACylinderToFreeSpotsSta
   }
 }
 
-// A cylinder lying on the table is picked across its axis and set down standing: the dock
-// bearing puts the arm plane a few degrees off the axis, so the upright placement's wrist
-// roll (about a half turn from the grasp's) stays within j5's range.
+// A cylinder lying on the table is picked across its axis and set down standing: the arm
+// leans back over its own axis for the upright placement (PlanStandUp), so the wrist's half
+// turn from the grasp's roll stays within j5's range.
 TEST_F(ManipulationPhysicsTest, StandsALyingCylinderUp) {
   const int cylinder = mj_name2id(model_, mjOBJ_BODY, "cylinder");
   const int cube = mj_name2id(model_, mjOBJ_BODY, "cube");

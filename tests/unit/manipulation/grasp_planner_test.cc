@@ -184,9 +184,8 @@ TEST(GraspPlanner, HeldCheckComparesTheFingerGapWithTheWidth) {
   EXPECT_FALSE(IsHeld(0.082, plan));   // never closed
 }
 
-// Places the grasped object at `spot` and checks it ends upright there.
-// PlanPlace (PlanStandUp with `stand_up`) brings the object's centre over the spot, its axis
-// upright, its bottom place_clearance above the table.
+// Places the grasped object at `spot` with PlanPlace (PlanStandUp with `stand_up`) and checks
+// it ends upright there, its bottom place_clearance above the table.
 void ExpectPlacedUpright(const ArmMotionPlanner& planner, const GraspPlan& g, const Eigen::Vector2d& spot,
                          const Eigen::Vector3d& base, bool stand_up = false) {
   const ArmKinematics& k = planner.kinematics();
